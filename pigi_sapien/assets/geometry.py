@@ -1,0 +1,396 @@
+"""Derived geometry of one model: scale, doors with handle points, interior spaces, support surfaces.
+
+Everything is derived from meshes and joint axes (not from per-dataset conventions: a PartNet fridge's
+root joint rotates the whole model), and expressed in the model's root frame, already scaled to metres.
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import trimesh
+
+from pigi_sapien.assets.kinds import DEFAULT_SIZE, SizeRule, kind_of
+from pigi_sapien.assets.partnet import PartNetModel
+from pigi_sapien.errors import AssetError
+
+Vec3 = tuple[float, float, float]
+
+
+def _vec(v: np.ndarray) -> Vec3:
+    return (float(v[0]), float(v[1]), float(v[2]))
+
+
+@dataclass(frozen=True)
+class Box:
+    lo: Vec3
+    hi: Vec3
+
+    @property
+    def size(self) -> np.ndarray:
+        return np.array(self.hi) - np.array(self.lo)
+
+    @property
+    def center(self) -> np.ndarray:
+        return (np.array(self.hi) + np.array(self.lo)) / 2
+
+    def iou(self, other: "Box") -> float:
+        lo = np.maximum(self.lo, other.lo)
+        hi = np.minimum(self.hi, other.hi)
+        inter = float(np.prod(np.clip(hi - lo, 0, None)))
+        union = float(np.prod(self.size) + np.prod(other.size)) - inter
+        return inter / union if union > 0 else 0.0
+
+
+@dataclass(frozen=True)
+class Door:
+    name: str  # "door1", "door2", ... in hinge order along the front
+    link: str
+    joint: str
+    hinge_point: Vec3
+    hinge_axis: Vec3
+    lower: float
+    upper: float
+    closed: float  # the joint value at which the door is shut
+    open_sign: int  # +1 if increasing the joint value swings the door outward
+    handle: Vec3  # grasp point on the handle, door closed
+
+    @property
+    def open_limit(self) -> float:
+        return self.upper if self.open_sign > 0 else self.lower
+
+
+@dataclass(frozen=True)
+class Space:
+    """An interior volume where objects can be contained (a fridge compartment)."""
+
+    name: str
+    link: str
+    box: Box
+    doors: tuple[str, ...]  # doors in front of it
+
+
+@dataclass(frozen=True)
+class Surface:
+    """A horizontal rectangle objects can rest on; `space` names the space it floors, if any."""
+
+    name: str
+    link: str
+    lo: tuple[float, float]
+    hi: tuple[float, float]
+    z: float
+    space: str | None = None
+
+
+@dataclass(frozen=True)
+class ModelGeometry:
+    category: str
+    kind: str
+    model_id: str
+    scale: float
+    bounds: Box  # closed configuration
+    front: Vec3 | None  # outward direction of the doors, snapped to a horizontal axis
+    doors: tuple[Door, ...]
+    spaces: tuple[Space, ...]
+    surfaces: tuple[Surface, ...]
+    body_links: tuple[str, ...]  # links that hold spaces (hollow: decomposed into many pieces)
+
+
+def compute_scale(bounds_size: np.ndarray, rule: SizeRule) -> float:
+    if rule.measure == "none":
+        return 1.0
+    measure = float(bounds_size[2]) if rule.measure == "height" else float(max(bounds_size))
+    if measure <= 0:
+        raise AssetError("model has a degenerate bounding box")
+    return rule.target / measure
+
+
+def _closed_value(lower: float, upper: float) -> float:
+    return min(max(0.0, lower), upper)
+
+
+def _door_links(model: PartNetModel) -> list[str]:
+    doors = []
+    for link in model.all_links():
+        joint = model.urdf.parent_joint(link)
+        if joint is None or joint.type not in ("revolute", "continuous"):
+            continue
+        label = model.semantics.get(link)
+        if label is not None and "door" in label.label:
+            doors.append(link)
+    return doors
+
+
+def rigid_group(model: PartNetModel, link: str) -> list[str]:
+    """A link and every link attached to it through fixed joints (e.g. a door's separate handle link)."""
+    group = [link]
+    for joint in model.urdf.joints:
+        if joint.parent in group and joint.type == "fixed":
+            group.append(joint.child)
+    return [g for g in group if model.link_meshes[g]]
+
+
+def _closed_doors(model: PartNetModel, door_links: list[str], q0: dict[str, float]) -> dict[str, float]:
+    """The joint value at which each door is shut: the one that makes the model's bounding box smallest.
+
+    Most PartNet-Mobility doors are shut at 0, but not all (Fridge/10905 is not), so measure it.
+    """
+    q = dict(q0)
+    body = [link for link in model.all_links()
+            if link not in {g for d in door_links for g in rigid_group(model, d)}]
+    body_bounds = model.links_mesh(body, q).bounds
+    for link in door_links:
+        joint = model.urdf.parent_joint(link)
+        assert joint is not None
+        group_mesh = model.links_mesh(rigid_group(model, link), {})
+        pose0 = model.urdf.link_poses({**q, joint.name: 0.0})[link]
+        best, best_volume = q[joint.name], math.inf
+        for value in np.linspace(joint.lower, joint.upper, 33):
+            pose = model.urdf.link_poses({**q, joint.name: float(value)})[link]
+            # Move the door mesh from its q=0 placement to this joint value.
+            moved = group_mesh.vertices @ (pose @ np.linalg.inv(pose0))[:3, :3].T
+            moved += (pose @ np.linalg.inv(pose0))[:3, 3]
+            lo = np.minimum(body_bounds[0], moved.min(axis=0))
+            hi = np.maximum(body_bounds[1], moved.max(axis=0))
+            volume = float(np.prod(hi - lo))
+            if volume < best_volume - 1e-9:
+                best, best_volume = float(value), volume
+        q[joint.name] = best
+    return q
+
+
+def _ray_distance(mesh: trimesh.Trimesh, origin: np.ndarray, direction: np.ndarray) -> float:
+    intersector = trimesh.ray.ray_triangle.RayMeshIntersector(mesh)
+    locations, _, _ = intersector.intersects_location(origin[None], direction[None], multiple_hits=True)
+    if len(locations) == 0:
+        return math.inf
+    return float(np.min(np.linalg.norm(locations - origin, axis=1)))
+
+
+def _snap_horizontal(v: np.ndarray) -> np.ndarray:
+    axis = int(np.argmax(np.abs(v[:2])))
+    out = np.zeros(3)
+    out[axis] = math.copysign(1.0, v[axis])
+    return out
+
+
+def _doors(model: PartNetModel, body: trimesh.Trimesh, qclosed: dict[str, float]) -> tuple[list[Door], np.ndarray | None]:
+    door_links = _door_links(model)
+    if not door_links:
+        return [], None
+    poses = model.urdf.link_poses(qclosed)
+    body_center = body.bounds.mean(axis=0)
+    door_meshes = {link: model.links_mesh(rigid_group(model, link), qclosed) for link in door_links}
+    mean_door = np.mean([m.bounds.mean(axis=0) for m in door_meshes.values()], axis=0)
+    front = _snap_horizontal(mean_door - body_center)
+    doors = []
+    for link in door_links:
+        joint = model.urdf.parent_joint(link)
+        assert joint is not None
+        frame = poses[joint.parent] @ joint.origin.matrix()
+        hinge_point = frame[:3, 3]
+        hinge_axis = frame[:3, :3] @ np.array(joint.axis)
+        hinge_axis /= np.linalg.norm(hinge_axis)
+        closed = qclosed[joint.name]
+        # Which way is outward: the direction in which a small swing moves the door's centroid forward.
+        centroid = door_meshes[link].bounds.mean(axis=0)
+        best_sign, best_gain = 1, -math.inf
+        for sign in (1, -1):
+            q = closed + sign * 0.3
+            if not joint.lower - 1e-6 <= q <= joint.upper + 1e-6:
+                continue
+            moved = model.links_mesh(rigid_group(model, link), {**qclosed, joint.name: q}).bounds.mean(axis=0)
+            gain = float(np.dot(moved - centroid, front))
+            if gain > best_gain:
+                best_sign, best_gain = sign, gain
+        doors.append(
+            Door("", link, joint.name, _vec(hinge_point), _vec(hinge_axis), joint.lower, joint.upper,
+                 closed, best_sign, _vec(_handle_point(model, link, qclosed, hinge_point, hinge_axis, front)))
+        )
+    # Name doors in order along the front, so door1 is the leftmost seen from outside.
+    lateral = np.cross(np.array([0.0, 0.0, 1.0]), front)
+    order = sorted(doors, key=lambda d: (-float(np.dot(d.handle, lateral)), -d.handle[2]))
+    named = [Door(f"door{i + 1}", *(getattr(d, f) for f in list(Door.__dataclass_fields__)[1:])) for i, d in enumerate(order)]
+    return named, front
+
+
+def _handle_point(model: PartNetModel, link: str, qclosed: dict[str, float], hinge_point: np.ndarray,
+                  hinge_axis: np.ndarray, front: np.ndarray) -> np.ndarray:
+    poses = model.urdf.link_poses(qclosed)
+    group = rigid_group(model, link)
+    handle_parts = [
+        m.copy().apply_transform(poses[g])
+        for g in group
+        for name, m in model.link_meshes[g]
+        if "handle" in name.lower() or "handle" in g.lower()
+    ]
+    if handle_parts:
+        handle = trimesh.util.concatenate(handle_parts)
+        # Grasp the handle at its centre, on its outer face.
+        point = handle.bounds.mean(axis=0)
+        point = point + front * (float(np.max(handle.vertices @ front)) - float(point @ front))
+        return point
+    # No labelled handle: the door's edge farthest from the hinge, at mid height, on the outer face.
+    vertices = model.links_mesh(group, qclosed).vertices
+    rel = vertices - hinge_point
+    radial = rel - np.outer(rel @ hinge_axis, hinge_axis)
+    dist = np.linalg.norm(radial, axis=1)
+    far = vertices[dist >= 0.9 * dist.max()]
+    point = far.mean(axis=0)
+    point = point + front * (float(np.max(vertices @ front)) - float(point @ front))
+    return point
+
+
+def _spaces(body: trimesh.Trimesh, body_link: str, doors: list[Door], front: np.ndarray,
+            door_boxes: dict[str, np.ndarray]) -> list[Space]:
+    lo, hi = body.bounds
+    size = hi - lo
+    depth_axis = int(np.argmax(np.abs(front)))
+    spaces: list[Space] = []
+    for door in doors:
+        dlo, dhi = door_boxes[door.name]
+        for vfrac in (0.5, 0.25, 0.75):  # a shelf at mid height splits a door's cavity in two
+            best = _space_box(body, door, dlo, dhi, vfrac, depth_axis, front, lo, hi)
+            if best is not None:
+                _merge_space(spaces, best, door.name, body_link)
+    return spaces
+
+
+def _merge_space(spaces: list[Space], box: Box, door: str, body_link: str) -> None:
+    for i, other in enumerate(spaces):
+        if other.box.iou(box) > 0.6:
+            if door not in other.doors:
+                spaces[i] = Space(other.name, other.link, other.box, (*other.doors, door))
+            return
+    spaces.append(Space(f"space{len(spaces) + 1}", body_link, box, (door,)))
+
+
+def _space_box(body: trimesh.Trimesh, door: Door, dlo: np.ndarray, dhi: np.ndarray, vfrac: float,
+               depth_axis: int, front: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> Box | None:
+    """The free box around a seed behind the door, found by casting rays along the six axes."""
+    size = hi - lo
+    best: Box | None = None
+    for frac in (0.5, 0.35, 0.65):
+        seed = (dlo + dhi) / 2
+        seed[2] = dlo[2] + vfrac * (dhi[2] - dlo[2])
+        seed[depth_axis] = lo[depth_axis] + frac * size[depth_axis]
+        box_lo, box_hi = seed.copy(), seed.copy()
+        ok = True
+        for axis in range(3):
+            for sign in (-1, 1):
+                direction = np.zeros(3)
+                direction[axis] = sign
+                d = _ray_distance(body, seed, direction)
+                bound = (hi[axis] - seed[axis]) if sign > 0 else (seed[axis] - lo[axis])
+                if math.isinf(d):
+                    # Escaped through the opening (only along the front): the body's face bounds it.
+                    if axis != depth_axis or sign != np.sign(front[depth_axis]):
+                        ok = False
+                    d = bound
+                d = min(d, bound)
+                if sign > 0:
+                    box_hi[axis] = seed[axis] + d
+                else:
+                    box_lo[axis] = seed[axis] - d
+        if not ok or np.any(box_hi - box_lo < 0.08 * size):
+            continue
+        margin = 0.01 * size
+        candidate = Box(_vec(box_lo + margin), _vec(box_hi - margin))
+        if best is None or np.prod(candidate.size) > np.prod(best.size):
+            best = candidate
+    return best
+
+
+def _top_surfaces(model: PartNetModel, links: list[str], qclosed: dict[str, float]) -> list[Surface]:
+    """Horizontal tops found by casting a grid of rays straight down onto the model."""
+    mesh = model.links_mesh(links, qclosed)
+    lo, hi = mesh.bounds
+    n = 24
+    xs = np.linspace(lo[0], hi[0], n + 2)[1:-1]
+    ys = np.linspace(lo[1], hi[1], n + 2)[1:-1]
+    grid = np.array([(x, y, hi[2] + 0.01 * (hi[2] - lo[2]) + 1e-3) for x in xs for y in ys])
+    intersector = trimesh.ray.ray_triangle.RayMeshIntersector(mesh)
+    locations, index_ray, index_tri = intersector.intersects_location(
+        grid, np.tile([0.0, 0.0, -1.0], (len(grid), 1)), multiple_hits=True)
+    top = np.full(len(grid), -math.inf)
+    top_tri = np.full(len(grid), -1)
+    for loc, ray, tri in zip(locations, index_ray, index_tri, strict=True):
+        if loc[2] > top[ray]:
+            top[ray], top_tri[ray] = loc[2], tri
+    hit = top_tri >= 0
+    if not hit.any():
+        return []
+    flat = np.zeros(len(grid), dtype=bool)
+    flat[hit] = np.abs(mesh.face_normals[top_tri[hit]][:, 2]) > 0.97
+    zmax = top[flat].max() if flat.any() else -math.inf
+    # The top surface: flat hits within 5 mm of the highest flat hit.
+    sel = flat & (top > zmax - 0.005 * max(1.0, hi[2] - lo[2]) - 1e-3)
+    if sel.sum() < 4:
+        return []
+    pts = grid[sel][:, :2]
+    step = np.array([xs[1] - xs[0], ys[1] - ys[0]]) / 2
+    plo, phi = pts.min(axis=0) - step, pts.max(axis=0) + step
+    plo, phi = np.maximum(plo, lo[:2]), np.minimum(phi, hi[:2])
+    return [Surface("top", links[0], (float(plo[0]), float(plo[1])), (float(phi[0]), float(phi[1])), float(zmax))]
+
+
+def _scaled(obj: object, s: float) -> object:
+    """Scale every length in a geometry record (angles, names and directions stay)."""
+    if isinstance(obj, Box):
+        return Box(_vec(np.array(obj.lo) * s), _vec(np.array(obj.hi) * s))
+    if isinstance(obj, Door):
+        return Door(obj.name, obj.link, obj.joint, _vec(np.array(obj.hinge_point) * s), obj.hinge_axis,
+                    obj.lower, obj.upper, obj.closed, obj.open_sign, _vec(np.array(obj.handle) * s))
+    if isinstance(obj, Space):
+        return Space(obj.name, obj.link, _scaled(obj.box, s), obj.doors)  # type: ignore[arg-type]
+    if isinstance(obj, Surface):
+        return Surface(obj.name, obj.link, (obj.lo[0] * s, obj.lo[1] * s), (obj.hi[0] * s, obj.hi[1] * s),
+                       obj.z * s, obj.space)
+    raise TypeError(obj)
+
+
+def derive_geometry(model: PartNetModel, size: SizeRule | None = None) -> ModelGeometry:
+    """Compute a model's derived geometry (a few hundred ms for a fridge; cache the result)."""
+    kind = kind_of(model.category)
+    rule = size or DEFAULT_SIZE[kind]
+    qclosed = {j.name: _closed_value(j.lower, j.upper) for j in model.urdf.joints if j.movable}
+    links = model.all_links()
+    whole = model.links_mesh(links, qclosed)
+    scale = compute_scale(whole.bounds[1] - whole.bounds[0], rule)
+    doors: list[Door] = []
+    spaces: list[Space] = []
+    surfaces: list[Surface] = []
+    front: np.ndarray | None = None
+    body_links: list[str] = []
+    if kind == "fridge":
+        qclosed = _closed_doors(model, _door_links(model), qclosed)
+        whole = model.links_mesh(links, qclosed)
+        scale = compute_scale(whole.bounds[1] - whole.bounds[0], rule)
+        door_set = {g for d in _door_links(model) for g in rigid_group(model, d)}
+        body_links = [link for link in links if link not in door_set]
+        body = model.links_mesh(body_links, qclosed)
+        doors, front = _doors(model, body, qclosed)
+        if front is not None:
+            door_boxes = {d.name: model.links_mesh(rigid_group(model, d.link), qclosed).bounds for d in doors}
+            spaces = _spaces(body, body_links[0], doors, front, door_boxes)
+        for space in spaces:
+            b = space.box
+            surfaces.append(Surface(f"{space.name}_floor", space.link, (b.lo[0], b.lo[1]), (b.hi[0], b.hi[1]),
+                                    b.lo[2], space.name))
+        surfaces += _top_surfaces(model, body_links, qclosed)
+    elif kind == "table":
+        surfaces = _top_surfaces(model, links, qclosed)
+        body_links = links
+    bounds = Box(_vec(whole.bounds[0]), _vec(whole.bounds[1]))
+    return ModelGeometry(
+        category=model.category,
+        kind=kind,
+        model_id=model.model_id,
+        scale=scale,
+        bounds=_scaled(bounds, scale),  # type: ignore[arg-type]
+        front=_vec(front) if front is not None else None,
+        doors=tuple(_scaled(d, scale) for d in doors),  # type: ignore[misc]
+        spaces=tuple(_scaled(s, scale) for s in spaces),  # type: ignore[misc]
+        surfaces=tuple(_scaled(s, scale) for s in surfaces),  # type: ignore[misc]
+        body_links=tuple(body_links if kind == "fridge" else ()),
+    )
