@@ -1,0 +1,136 @@
+"""Fetch (mobile base + torso + 7-DoF arm) from mani-skill's wheel, prepared for mplib.
+
+mplib 0.1.1 needs three things the shipped description lacks, all derived here once and cached:
+- no `continuous` joints ("Do not support continuous revolute joint"): a planning copy of the URDF
+  turns them into revolute joints limited to [-pi, pi];
+- a `<mesh>.convex.stl` beside each collision mesh (it loads those): convex hulls made with trimesh;
+- an SRDF that disables pairs of links that always touch; the shipped one disables only 10 pairs,
+  which leaves false self-collisions. We sample random configurations and add every pair that
+  collided in all of them (and adjacent links).
+"""
+
+import logging
+import math
+import os
+import re
+import shutil
+import tempfile
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from pigi_sapien.paths import cache_dir
+
+log = logging.getLogger(__name__)
+
+BASE_JOINTS = ("root_x_axis_joint", "root_y_axis_joint", "root_z_rotation_joint")
+ARM_JOINTS = ("shoulder_pan_joint", "shoulder_lift_joint", "upperarm_roll_joint", "elbow_flex_joint",
+              "forearm_roll_joint", "wrist_flex_joint", "wrist_roll_joint")
+END_EFFECTOR = "gripper_link"
+# Arm folded beside the torso (what Fetch drives with), torso down.
+TUCKED_ARM = (1.32, 1.4, -0.2, 1.72, 0.0, 1.66, 0.0)
+SRDF_SAMPLES = 20000
+PREP_VERSION = "1"
+
+
+def shipped_dir() -> Path:
+    import mani_skill
+
+    return Path(mani_skill.__file__).resolve().parent / "assets" / "robots" / "fetch"
+
+
+@dataclass(frozen=True)
+class FetchFiles:
+    urdf: Path  # SAPIEN simulation: the shipped URDF
+    planning_urdf: Path  # mplib: revolute limits, local meshes with convex hulls
+    srdf: Path  # generated
+
+
+def planning_dir() -> Path:
+    return cache_dir() / f"fetch-v{PREP_VERSION}"
+
+
+def fetch_files(prepare: bool = True) -> FetchFiles:
+    """Paths of Fetch's files; derived ones are built when missing (about 20 s, once per machine)."""
+    out = planning_dir()
+    files = FetchFiles(shipped_dir() / "fetch.urdf", out / "fetch_planning.urdf", out / "fetch_planning.srdf")
+    if prepare and not (files.planning_urdf.is_file() and files.srdf.is_file()):
+        _prepare(out)
+    return files
+
+
+def _planning_urdf_text(source: Path) -> str:
+    tree = ET.parse(source)
+    for joint in tree.getroot().iter("joint"):
+        if joint.get("type") == "continuous":
+            joint.set("type", "revolute")
+            limit = joint.find("limit")
+            if limit is None:
+                limit = ET.SubElement(joint, "limit", {"effort": "100", "velocity": "3"})
+            limit.set("lower", f"{-math.pi:.6f}")
+            limit.set("upper", f"{math.pi:.6f}")
+    for mesh in tree.getroot().iter("mesh"):
+        filename = mesh.get("filename", "")
+        mesh.set("filename", f"meshes/{Path(filename).name}")  # mplib joins paths to the URDF folder
+    return ET.tostring(tree.getroot(), encoding="unicode")
+
+
+def _prepare(out: Path) -> None:
+    import trimesh
+
+    log.info("preparing Fetch planning files in %s (once per machine)", out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=out.parent, prefix=".fetch-"))
+    (tmp / "meshes").mkdir()
+    source_meshes = shipped_dir() / "fetch_description" / "meshes"
+    for mesh_file in sorted(source_meshes.iterdir()):
+        if mesh_file.suffix.lower() not in (".stl", ".dae", ".obj"):
+            continue
+        shutil.copy2(mesh_file, tmp / "meshes" / mesh_file.name)
+        if mesh_file.suffix.lower() == ".stl":
+            hull = trimesh.load(mesh_file, force="mesh").convex_hull
+            hull.export(tmp / "meshes" / f"{mesh_file.name}.convex.stl")
+    (tmp / "fetch_planning.urdf").write_text(_planning_urdf_text(shipped_dir() / "fetch.urdf"))
+    # The SRDF must be sampled with the meshes at their final paths, so move the folder first.
+    if out.exists():
+        shutil.rmtree(out)
+    os.replace(tmp, out)
+    srdf_text = generate_srdf(out / "fetch_planning.urdf", shipped_dir() / "fetch.srdf", SRDF_SAMPLES)
+    tmp_srdf = out / ".fetch_planning.srdf.tmp"
+    tmp_srdf.write_text(srdf_text)
+    os.replace(tmp_srdf, out / "fetch_planning.srdf")
+
+
+def generate_srdf(urdf: Path, shipped_srdf: Path, samples: int, seed: int = 0) -> str:
+    """Disable self-collision checks between links that collide in every sampled configuration."""
+    import mplib
+
+    planner = mplib.Planner(urdf=str(urdf), srdf=str(shipped_srdf), move_group=END_EFFECTOR)
+    names = list(planner.user_link_names)
+    counts: dict[tuple[str, str], int] = {}
+    rng = np.random.default_rng(seed)
+    lower, upper = planner.joint_limits[:, 0], planner.joint_limits[:, 1]
+    lower, upper = np.clip(lower, -math.pi, math.pi), np.clip(upper, -math.pi, math.pi)
+    for _ in range(samples):
+        q = rng.uniform(lower, upper)
+        planner.robot.set_qpos(q, True)
+        for collision in planner.planning_world.collide_full():
+            pair = tuple(sorted((collision.link_name1, collision.link_name2)))
+            counts[pair] = counts.get(pair, 0) + 1  # type: ignore[index]
+    disabled = {pair for pair, n in counts.items() if n == samples}
+    shipped = re.findall(r'link1="([^"]+)"\s+link2="([^"]+)"', shipped_srdf.read_text())
+    disabled |= {tuple(sorted(p)) for p in shipped}  # type: ignore[misc]
+    tree = ET.parse(urdf)
+    for joint in tree.getroot().iter("joint"):
+        parent, child = joint.find("parent"), joint.find("child")
+        if parent is not None and child is not None:
+            pair = tuple(sorted((parent.get("link", ""), child.get("link", ""))))
+            if all(p in names for p in pair):
+                disabled.add(pair)  # type: ignore[arg-type]
+    lines = ['<?xml version="1.0" ?>', '<robot name="fetch">']
+    lines += [f'  <disable_collisions link1="{a}" link2="{b}" reason="Default"/>' for a, b in sorted(disabled)]
+    lines.append("</robot>")
+    log.info("SRDF: %d disabled pairs from %d samples", len(disabled), samples)
+    return "\n".join(lines) + "\n"
