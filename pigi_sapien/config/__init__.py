@@ -1,0 +1,1 @@
+"""Typed, validated configuration files (task YAML)."""

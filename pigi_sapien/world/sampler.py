@@ -1,0 +1,203 @@
+"""Seeded sampling of kitchen problems: task config + seed (+ attempt) -> `SceneSpec`.
+
+Pure geometry on the models' derived data; no simulator. Fridges sit on tables facing the robot, food
+rests in fridge compartments or on table tops, doors are shut half the time (else at a uniform angle
+in their outward range), table models (heights 0.5-0.9 m) and poses are random, and so is the robot's
+base. The same (config, seed, attempt) always gives the same spec.
+"""
+
+import math
+
+import numpy as np
+
+from pigi_sapien.assets.catalog import CatalogEntry, entry_geometry, resolve_root, select
+from pigi_sapien.assets.geometry import ModelGeometry
+from pigi_sapien.config.task import ModelPool, TaskConfig
+from pigi_sapien.errors import SceneError
+from pigi_sapien.robot.fetch import TUCKED_ARM
+from pigi_sapien.world.spec import CameraSpec, GoalSpec, ModelRef, ObjectSpec, Pose, RobotSpec, SceneSpec
+
+TABLE_GAP = 0.35
+FOOD_CLEARANCE = 0.012
+
+
+def _rot(yaw: float) -> np.ndarray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s], [s, c]])
+
+
+def _footprint(geometry: ModelGeometry, x: float, y: float, yaw: float) -> tuple[np.ndarray, np.ndarray]:
+    lo, hi = np.array(geometry.bounds.lo[:2]), np.array(geometry.bounds.hi[:2])
+    corners = np.array([[lo[0], lo[1]], [lo[0], hi[1]], [hi[0], lo[1]], [hi[0], hi[1]]]) @ _rot(yaw).T
+    corners += (x, y)
+    return corners.min(axis=0), corners.max(axis=0)
+
+
+class _Sampler:
+    def __init__(self, config: TaskConfig, seed: int, attempt: int) -> None:
+        self.config = config
+        self.rng = np.random.default_rng([seed, attempt])
+        self.objects: list[ObjectSpec] = []
+        self.placed: list[tuple[np.ndarray, float, str]] = []  # food (xy, radius, support)
+        self.counts: dict[str, int] = {}
+
+    def pool(self, pool: ModelPool, kind: str) -> list[CatalogEntry]:
+        assets = self.config.assets
+        root = resolve_root(pool.root or assets.root)
+        return select(root, kind, pool.split or assets.split, pool.models)  # type: ignore[arg-type]
+
+    def pick(self, entries: list[CatalogEntry]) -> CatalogEntry:
+        return entries[int(self.rng.integers(len(entries)))]
+
+    def name(self, stem: str) -> str:
+        self.counts[stem] = self.counts.get(stem, 0) + 1
+        return f"{stem}{self.counts[stem]}"
+
+    def ref(self, entry: CatalogEntry, pool: ModelPool) -> ModelRef:
+        return ModelRef(pool.root or self.config.assets.root, entry.key)
+
+    def place_food(self, foods: list[CatalogEntry], support: str, lo: np.ndarray, hi: np.ndarray, z: float,
+                   frame: tuple[np.ndarray, float], max_height: float) -> bool:
+        """Sample a food pose inside a rectangle given in a support frame (origin xy, yaw)."""
+        entry = self.pick(foods)
+        geometry = entry_geometry(entry)
+        size = geometry.bounds.size
+        if size[2] > max_height:
+            return False
+        radius = float(np.hypot(size[0], size[1])) / 2
+        a, b = lo + radius + FOOD_CLEARANCE, hi - radius - FOOD_CLEARANCE
+        if np.any(a >= b):
+            return False
+        origin, frame_yaw = frame
+        for _ in range(30):
+            local = self.rng.uniform(a, b)
+            xy = origin + _rot(frame_yaw) @ local
+            if any(np.linalg.norm(xy - p) < radius + r + FOOD_CLEARANCE for p, r, _ in self.placed):
+                continue
+            yaw = float(self.rng.uniform(-math.pi, math.pi))
+            center = np.array(geometry.bounds.center[:2])  # model origin may not be its centre
+            xy_origin = xy - _rot(yaw) @ center
+            pose = Pose.from_xyz_yaw(float(xy_origin[0]), float(xy_origin[1]), z - geometry.bounds.lo[2] + 0.002, yaw)
+            self.objects.append(ObjectSpec(self.name(entry.name), "food", self.ref(entry, self.config.assets.foods),
+                                           pose, support))
+            self.placed.append((xy, radius, support))
+            return True
+        return False
+
+    def sample(self) -> SceneSpec:
+        cfg, scene = self.config, self.config.scene
+        tables, fridges, foods = (self.pool(cfg.assets.tables, "table"), self.pool(cfg.assets.fridges, "fridge"),
+                                  self.pool(cfg.assets.foods, "food"))
+        x = 0.0
+        table_tops: list[tuple[str, np.ndarray, np.ndarray, float, list[tuple[np.ndarray, np.ndarray]]]] = []
+        for t in range(1, scene.tables + 1):
+            entry = self.pick(tables)
+            geometry = entry_geometry(entry)
+            top = geometry.surfaces[0]
+            cx = x - geometry.bounds.lo[0]
+            x = cx + geometry.bounds.hi[0] + TABLE_GAP
+            name = self.name("table")
+            self.objects.append(ObjectSpec(name, "table", self.ref(entry, cfg.assets.tables),
+                                           Pose.from_xyz_yaw(cx, 0.0, 0.0, 0.0)))
+            table_tops.append((name, np.array(top.lo) + (cx, 0), np.array(top.hi) + (cx, 0), top.z, []))
+        for t in scene.fridge_tables:
+            tname, tlo, thi, tz, blocked = table_tops[t - 1]
+            entry = self.pick(fridges)
+            g = entry_geometry(entry)
+            assert g.front is not None
+            yaw = math.atan2(-1.0, 0.0) - math.atan2(g.front[1], g.front[0])
+            flo, fhi = _footprint(g, 0.0, 0.0, yaw)
+            y = thi[1] - 0.03 - fhi[1]
+            x_lo, x_hi = tlo[0] + 0.03 - flo[0], thi[0] - 0.03 - fhi[0]
+            if x_lo > x_hi:
+                raise SceneError(f"fridge {entry.key} does not fit on {tname}")
+            fx = float(self.rng.uniform(x_lo, x_hi))
+            doors = []
+            for door in g.doors:
+                closed = self.rng.random() < scene.door_closed_probability
+                value = door.closed if closed else float(self.rng.uniform(door.closed, door.open_limit))
+                doors.append((door.name, value))
+            fname = self.name("fridge")
+            pose = Pose.from_xyz_yaw(fx, y, tz - g.bounds.lo[2] + 0.001, yaw)
+            self.objects.append(ObjectSpec(fname, "fridge", self.ref(entry, cfg.assets.fridges), pose, tname,
+                                           tuple(doors)))
+            blocked.append(_footprint(g, fx, y, yaw))
+            for space in g.spaces:
+                floor = next(s for s in g.surfaces if s.space == space.name)
+                height = space.box.size[2]
+                for _ in range(int(self.rng.integers(scene.foods_per_fridge[0], scene.foods_per_fridge[1] + 1))):
+                    self.place_food(foods, f"{fname}:{space.name}", np.array(floor.lo), np.array(floor.hi),
+                                    pose.p[2] + floor.z, (np.array(pose.p[:2]), yaw), height - 0.015)
+                if scene.foods_per_fridge[1] > 0:
+                    break  # one compartment per fridge holds food; others stay free destinations
+        for tname, tlo, thi, tz, blocked in table_tops:
+            # Food on a table goes in front of (or beside) its fridge: the free part of the top.
+            n = int(self.rng.integers(scene.foods_per_table[0], scene.foods_per_table[1] + 1))
+            for _ in range(n):
+                for lo, hi in _free_rects(tlo, thi, blocked):
+                    if self.place_food(foods, tname, lo, hi, tz, (np.zeros(2), 0.0), 1.0):
+                        break
+        goal = self.goal()
+        return SceneSpec(cfg.task, 0, tuple(self.objects), self.robot(table_tops), goal, self.camera(table_tops))
+
+    def goal(self) -> GoalSpec:
+        g = self.config.goal
+        foods = [o for o in self.objects if o.kind == "food"]
+        starts = [o for o in foods if (o.support or "").startswith("fridge") == (g.start == "fridge")]
+        if not starts:
+            raise SceneError(f"no food starts in a {g.start}")
+        obj = starts[int(self.rng.integers(len(starts)))]
+        if g.kind == "holding":
+            return GoalSpec("holding", obj.name)
+        if g.kind == "on":
+            tables = [o.name for o in self.objects if o.kind == "table" and o.name != obj.support]
+            return GoalSpec("on", obj.name, tables[int(self.rng.integers(len(tables)))])
+        here = (obj.support or "").split(":")[0]
+        spaces = []
+        for o in self.objects:
+            if o.kind != "fridge":
+                continue
+            if g.target == "other_fridge" and o.name == here:
+                continue
+            for space in entry_geometry_of(self.config, o).spaces:
+                name = f"{o.name}:{space.name}"
+                if name != obj.support and (g.target != "same_fridge" or o.name == here):
+                    spaces.append(name)
+        if not spaces:
+            raise SceneError("no destination space for the goal")
+        return GoalSpec("in", obj.name, spaces[int(self.rng.integers(len(spaces)))])
+
+    def robot(self, tops: list[tuple[str, np.ndarray, np.ndarray, float, list[tuple[np.ndarray, np.ndarray]]]]) -> RobotSpec:
+        x_lo, x_hi = tops[0][1][0] + 0.2, tops[-1][2][0] - 0.2
+        front = min(t[1][1] for t in tops)
+        x = float(self.rng.uniform(x_lo, x_hi))
+        y = front - float(self.rng.uniform(*self.config.scene.robot_distance))
+        yaw = math.pi / 2 + float(self.rng.uniform(-0.4, 0.4))
+        return RobotSpec((x, y, yaw), float(self.rng.uniform(0.0, 0.3)), TUCKED_ARM)
+
+    def camera(self, tops: list[tuple[str, np.ndarray, np.ndarray, float, list[tuple[np.ndarray, np.ndarray]]]]) -> CameraSpec:
+        c = self.config.camera
+        cx = (tops[0][1][0] + tops[-1][2][0]) / 2
+        eye = (cx + c.eye_offset[0], c.eye_offset[1], c.eye_offset[2])
+        return CameraSpec(eye, (cx, 0.0, c.target_height), c.width, c.height, c.fovy_deg, c.crop_size)
+
+
+def _free_rects(lo: np.ndarray, hi: np.ndarray, blocked: list[tuple[np.ndarray, np.ndarray]]) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Parts of a table top rectangle left free by the fridge footprints (left, right and front strips)."""
+    rects = [(lo, hi)] if not blocked else []
+    for blo, bhi in blocked:
+        rects += [(lo, np.array([blo[0] - 0.02, hi[1]])), (np.array([bhi[0] + 0.02, lo[1]]), hi),
+                  (lo, np.array([hi[0], blo[1] - 0.02]))]
+    return [(a, b) for a, b in rects if np.all(b - a > 0.1)]
+
+
+def entry_geometry_of(config: TaskConfig, obj: ObjectSpec) -> ModelGeometry:
+    from pigi_sapien.assets.catalog import find_entry
+
+    return entry_geometry(find_entry(resolve_root(obj.model.root), obj.model.key))
+
+
+def sample_spec(config: TaskConfig, seed: int, attempt: int = 0) -> SceneSpec:
+    """One candidate spec; raises SceneError when this attempt cannot satisfy the task's layout."""
+    spec = _Sampler(config, seed, attempt).sample()
+    return SceneSpec(spec.task, seed, spec.objects, spec.robot, spec.goal, spec.camera, attempt)
