@@ -71,8 +71,8 @@ class CameraConfig(Strict):
     width: int = Field(512, ge=32, le=4096)
     height: int = Field(384, ge=32, le=4096)
     fovy_deg: float = Field(50.0, gt=5, lt=150)
-    eye_offset: tuple[float, float, float] = (0.0, -2.3, 2.0)  # from the table row's centre
-    target_height: float = 0.75
+    eye_offset: tuple[float, float, float] = (-0.7, -2.1, 2.1)  # from the table row's centre, above the robot
+    target_height: float = 0.6
     crop_size: int = Field(96, ge=16, le=512)
 
 

@@ -1,0 +1,95 @@
+"""`pigi`: one command, with subcommands. User errors print one line and exit 2."""
+
+import argparse
+import logging
+import sys
+from pathlib import Path
+
+from pigi_sapien.errors import PigiError
+from pigi_sapien.paths import PARTNET_ASSETS_DIR, REPO_DIR, TASKS_DIR
+
+DEMO_TASK = TASKS_DIR / "two_fridge_in.yaml"
+
+
+def _cmd_render(args: argparse.Namespace) -> int:
+    from pigi_sapien.cli.render import render_scene
+    from pigi_sapien.config.task import load_task
+
+    summary = render_scene(load_task(Path(args.task)), args.seed, Path(args.out))
+    print(f"wrote {summary['out']}: scene.png, segmentation.png, {summary['crops']} crops "
+          f"({summary['visible']} visible), spec.json; goal {summary['goal']}; resampled {summary['resampled']}x")
+    return 0
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    args.task, args.seed = str(DEMO_TASK), args.seed
+    args.out = args.out or str(REPO_DIR / "outputs" / "demo")
+    return _cmd_render(args)
+
+
+def _cmd_prepare(args: argparse.Namespace) -> int:
+    from pigi_sapien.robot.fetch import fetch_files
+
+    files = fetch_files()
+    print(f"Fetch planning files ready: {files.planning_urdf.parent}")
+    return 0
+
+
+def _cmd_assets(args: argparse.Namespace) -> int:
+    from pigi_sapien.assets.catalog import load_catalog, resolve_root
+
+    if args.action == "generate":
+        from pigi_sapien.assets.generate import generate_all
+
+        catalog = generate_all(Path(args.root) if args.root else PARTNET_ASSETS_DIR)
+        print(f"generated {len(catalog['models'])} models")  # type: ignore[arg-type]
+        return 0
+    root = resolve_root(args.root or PARTNET_ASSETS_DIR)
+    for entry in load_catalog(root):
+        print(f"{entry.key:40s} {entry.kind:8s} {entry.name:10s} {entry.split}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="pigi", description="PIGINet task and motion planning in SAPIEN kitchens")
+    parser.add_argument("-v", "--verbose", action="count", default=0, help="more logging (-v info, -vv debug)")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("render", help="sample a scene and write its picture, segmentation and crops")
+    p.add_argument("task", help="task YAML, e.g. tasks/two_fridge_in.yaml")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", required=True, help="output folder (replaced atomically)")
+    p.set_defaults(func=_cmd_render)
+
+    p = sub.add_parser("demo", help="render the default two_fridge_in scene into outputs/demo")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", default=None)
+    p.set_defaults(func=_cmd_demo)
+
+    p = sub.add_parser("prepare", help="build Fetch's derived planning files (cached)")
+    p.set_defaults(func=_cmd_prepare)
+
+    p = sub.add_parser("assets", help="list or regenerate the project's models")
+    p.add_argument("action", choices=["list", "generate"])
+    p.add_argument("--root", default=None, help="asset root (default: partnet_assets)")
+    p.set_defaults(func=_cmd_assets)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    level = [logging.WARNING, logging.INFO, logging.DEBUG][min(args.verbose, 2)]
+    logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s")
+    try:
+        return int(args.func(args))
+    except PigiError as exc:
+        print(f"pigi: error: {exc}", file=sys.stderr)
+        return exc.exit_code
+    except KeyboardInterrupt:
+        print("pigi: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
