@@ -21,7 +21,7 @@ from pigi_sapien.assets.partnet import PartNetModel
 from pigi_sapien.assets.urdf import Geometry, Origin
 from pigi_sapien.paths import cache_dir
 
-METHOD_VERSION = "voxbox-v1"
+METHOD_VERSION = "voxbox-v2"
 VOXELS_ALONG_LONGEST_SIDE = 40
 
 
@@ -59,9 +59,15 @@ def voxel_boxes(mesh: trimesh.Trimesh) -> list[trimesh.Trimesh]:
     grid = trimesh.voxel.creation.voxelize(mesh, pitch)
     origin = grid.transform[:3, 3] - pitch / 2  # centre of voxel (0,0,0) minus half a voxel
     out = []
+    lo_bound, hi_bound = mesh.bounds
     for lo, hi in greedy_boxes(np.asarray(grid.matrix, dtype=bool)):
-        a, b = origin + lo * pitch, origin + hi * pitch
-        out.append(trimesh.creation.box(extents=b - a, transform=trimesh.transformations.translation_matrix((a + b) / 2)))
+        # Voxels overhang the surface by up to half a voxel; clip to the mesh so a fridge rests flat.
+        a = np.maximum(origin + lo * pitch, lo_bound)
+        b = np.minimum(origin + hi * pitch, hi_bound)
+        b = np.maximum(b, a + 1e-4)
+        out.append(
+            trimesh.creation.box(extents=b - a, transform=trimesh.transformations.translation_matrix((a + b) / 2))
+        )
     return out
 
 
@@ -112,8 +118,11 @@ def simulation_urdf(model: PartNetModel, hollow_links: tuple[str, ...]) -> Path:
     urdf_path = out_dir / "simulation.urdf"
     if urdf_path.is_file():
         return urdf_path
-    tmp = Path(tempfile.mkdtemp(dir=out_dir.parent if out_dir.parent.exists() else None,
-                                prefix=".tmp-")) if out_dir.parent.exists() else None
+    tmp = (
+        Path(tempfile.mkdtemp(dir=out_dir.parent if out_dir.parent.exists() else None, prefix=".tmp-"))
+        if out_dir.parent.exists()
+        else None
+    )
     if tmp is None:
         out_dir.parent.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(dir=out_dir.parent, prefix=".tmp-"))
@@ -131,9 +140,13 @@ def simulation_urdf(model: PartNetModel, hollow_links: tuple[str, ...]) -> Path:
         lines.append("</link>")
     for joint in model.urdf.joints:
         xyz, rpy = " ".join(map(str, joint.origin.xyz)), " ".join(map(str, joint.origin.rpy))
-        lines += [f"<joint name={quoteattr(joint.name)} type={quoteattr(joint.type)}>",
-                  f'<origin xyz="{xyz}" rpy="{rpy}"/>', f'<axis xyz="{" ".join(map(str, joint.axis))}"/>',
-                  f"<parent link={quoteattr(joint.parent)}/>", f"<child link={quoteattr(joint.child)}/>"]
+        lines += [
+            f"<joint name={quoteattr(joint.name)} type={quoteattr(joint.type)}>",
+            f'<origin xyz="{xyz}" rpy="{rpy}"/>',
+            f'<axis xyz="{" ".join(map(str, joint.axis))}"/>',
+            f"<parent link={quoteattr(joint.parent)}/>",
+            f"<child link={quoteattr(joint.child)}/>",
+        ]
         if joint.type in ("revolute", "prismatic"):
             lines.append(f'<limit lower="{joint.lower}" upper="{joint.upper}" effort="100" velocity="3"/>')
         lines.append("</joint>")

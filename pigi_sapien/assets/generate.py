@@ -19,9 +19,15 @@ from pigi_sapien.assets.writer import Color, JointSpec, LinkSpec, ModelSpec, Par
 WALL = 0.018
 DOOR = 0.022
 COLORS: dict[str, Color] = {
-    "white": (0.92, 0.92, 0.9), "silver": (0.7, 0.72, 0.75), "red": (0.75, 0.12, 0.1),
-    "blue": (0.15, 0.3, 0.7), "cream": (0.93, 0.87, 0.7), "black": (0.12, 0.12, 0.13),
-    "mint": (0.55, 0.85, 0.7), "yellow": (0.95, 0.8, 0.2), "grey": (0.4, 0.4, 0.42),
+    "white": (0.92, 0.92, 0.9),
+    "silver": (0.7, 0.72, 0.75),
+    "red": (0.75, 0.12, 0.1),
+    "blue": (0.15, 0.3, 0.7),
+    "cream": (0.93, 0.87, 0.7),
+    "black": (0.12, 0.12, 0.13),
+    "mint": (0.55, 0.85, 0.7),
+    "yellow": (0.95, 0.8, 0.2),
+    "grey": (0.4, 0.4, 0.42),
 }
 
 
@@ -87,13 +93,19 @@ def fridge_spec(name: str, p: FridgeParams) -> ModelSpec:
         doors = [((y0, y1), (mid_z, h), p.hinge), ((y0, y1), (0.0, mid_z), p.hinge)]
         walls.append(("divider", (x0, y0, mid_z - WALL / 2), (x1, y1, mid_z + WALL / 2)))
     else:  # freezer on top, a pair below
-        doors = [((y0, y1), (mid_z, h), p.hinge), ((mid_y, y1), (0.0, mid_z), "left"),
-                 ((y0, mid_y), (0.0, mid_z), "right")]
+        doors = [
+            ((y0, y1), (mid_z, h), p.hinge),
+            ((mid_y, y1), (0.0, mid_z), "left"),
+            ((y0, mid_y), (0.0, mid_z), "right"),
+        ]
         walls.append(("divider", (x0, y0, mid_z - WALL / 2), (x1, y1, mid_z + WALL / 2)))
     if p.layout in ("single", "side_by_side"):
         walls.append(("shelf", (x0 + WALL, y0 + WALL, h * 0.5 - 0.006), (x1 - 0.06, y1 - WALL, h * 0.5 + 0.006)))
-    body = LinkSpec("link_0", [Part(f"{n}-{i}", box(lo, hi), color) for i, (n, lo, hi) in enumerate(walls)],
-                    ("heavy", "refrigerator_body"))
+    body = LinkSpec(
+        "link_0",
+        [Part(f"{n}-{i}", box(lo, hi), color) for i, (n, lo, hi) in enumerate(walls)],
+        ("heavy", "refrigerator_body"),
+    )
     links, joints = [body], [JointSpec("joint_0", "fixed", "base", "link_0")]
     gap = 0.002
     for k, ((ya, yb), (za, zb), hinge) in enumerate(doors, start=1):
@@ -107,8 +119,9 @@ def fridge_spec(name: str, p: FridgeParams) -> ModelSpec:
         # Positive rotation opens outward (+x) when the free edge lies at lower y than the hinge.
         axis = (0.0, 0.0, 1.0) if free_y < hinge_y else (0.0, 0.0, -1.0)
         links.append(LinkSpec(f"link_{k}", [panel, handle], ("hinge", "door")))
-        joints.append(JointSpec(f"joint_{k}", "revolute", "link_0", f"link_{k}", (x1, hinge_y, 0.0), axis,
-                                (0.0, p.open_limit)))
+        joints.append(
+            JointSpec(f"joint_{k}", "revolute", "link_0", f"link_{k}", (x1, hinge_y, 0.0), axis, (0.0, p.open_limit))
+        )
     return ModelSpec(name, "Refrigerator", links, joints, {"layout": p.layout, "color": p.color})
 
 
@@ -158,8 +171,13 @@ def food_spec(p: FoodParams) -> ModelSpec:
     return ModelSpec(p.name, "Food", [link], [JointSpec("joint_0", "fixed", "base", "link_0")], {"name": p.name})
 
 
-TABLE_COLORS: list[Color] = [(0.55, 0.36, 0.2), (0.75, 0.6, 0.42), (0.4, 0.26, 0.15), (0.85, 0.85, 0.82),
-                             (0.3, 0.3, 0.32)]
+TABLE_COLORS: list[Color] = [
+    (0.55, 0.36, 0.2),
+    (0.75, 0.6, 0.42),
+    (0.4, 0.26, 0.15),
+    (0.85, 0.85, 0.82),
+    (0.3, 0.3, 0.32),
+]
 
 
 def table_spec(name: str, index: int) -> ModelSpec:
@@ -173,11 +191,13 @@ def table_spec(name: str, index: int) -> ModelSpec:
     parts = [Part("top-0", box((-length / 2, -depth / 2, height - top), (length / 2, depth / 2, height)), color)]
     for i, (sx, sy) in enumerate([(-1, -1), (-1, 1), (1, -1), (1, 1)], start=1):
         cx, cy = sx * (length / 2 - 0.06), sy * (depth / 2 - 0.06)
-        parts.append(Part(f"leg-{i}", box((cx - leg / 2, cy - leg / 2, 0.0), (cx + leg / 2, cy + leg / 2, height - top)),
-                          color))
+        parts.append(
+            Part(f"leg-{i}", box((cx - leg / 2, cy - leg / 2, 0.0), (cx + leg / 2, cy + leg / 2, height - top)), color)
+        )
     link = LinkSpec("link_0", parts, ("static", "table"))
-    return ModelSpec(name, "Table", [link], [JointSpec("joint_0", "fixed", "base", "link_0")],
-                     {"height": round(height, 4)})
+    return ModelSpec(
+        name, "Table", [link], [JointSpec("joint_0", "fixed", "base", "link_0")], {"height": round(height, 4)}
+    )
 
 
 def stapler_spec(name: str, index: int) -> ModelSpec:
@@ -185,13 +205,20 @@ def stapler_spec(name: str, index: int) -> ModelSpec:
     length = float(rng.uniform(0.13, 0.18))
     width = float(rng.uniform(0.03, 0.045))
     color = list(COLORS.values())[index * 2 % len(COLORS)]
-    base = LinkSpec("link_0", [Part("base-0", box((-length / 2, -width / 2, 0.0), (length / 2, width / 2, 0.015)),
-                                    (0.15, 0.15, 0.15))], ("static", "stapler_base"))
-    lid = LinkSpec("link_1", [Part("lid-1", box((0.0, -width / 2 + 0.003, 0.0), (length - 0.01, width / 2 - 0.003, 0.025)),
-                                   color)], ("hinge", "lid"))
-    joints = [JointSpec("joint_0", "fixed", "base", "link_0"),
-              JointSpec("joint_1", "revolute", "link_0", "link_1", (-length / 2 + 0.005, 0.0, 0.016), (0, -1, 0),
-                        (0.0, 0.6))]
+    base = LinkSpec(
+        "link_0",
+        [Part("base-0", box((-length / 2, -width / 2, 0.0), (length / 2, width / 2, 0.015)), (0.15, 0.15, 0.15))],
+        ("static", "stapler_base"),
+    )
+    lid = LinkSpec(
+        "link_1",
+        [Part("lid-1", box((0.0, -width / 2 + 0.003, 0.0), (length - 0.01, width / 2 - 0.003, 0.025)), color)],
+        ("hinge", "lid"),
+    )
+    joints = [
+        JointSpec("joint_0", "fixed", "base", "link_0"),
+        JointSpec("joint_1", "revolute", "link_0", "link_1", (-length / 2 + 0.005, 0.0, 0.016), (0, -1, 0), (0.0, 0.6)),
+    ]
     return ModelSpec(name, "Stapler", [base, lid], joints)
 
 
@@ -207,8 +234,9 @@ def generate_all(root: Path) -> dict[str, object]:
 
     def add(category: str, spec: ModelSpec, kind: str, name: str, split: str) -> None:
         write_model(spec, root / category / spec.name)
-        entries.append({"key": f"{category}/{spec.name}", "kind": kind, "name": name, "split": split,
-                        "size": {"measure": "none"}})
+        entries.append(
+            {"key": f"{category}/{spec.name}", "kind": kind, "name": name, "split": split, "size": {"measure": "none"}}
+        )
 
     for i, params in enumerate(FRIDGES, start=1):
         mid = f"fridge_{i:02d}"
@@ -219,7 +247,9 @@ def generate_all(root: Path) -> dict[str, object]:
         add("Table", table_spec(f"table_{i + 1:02d}", i), "table", "table", "train")
     for i in range(5):
         add("Stapler", stapler_spec(f"stapler_{i + 1:02d}", i), "stapler", "stapler", "unseen_category")
-    catalog = {"description": "Models generated by pigi_sapien.assets.generate (PartNet-Mobility layout).",
-               "models": entries}
+    catalog: dict[str, object] = {
+        "description": "Models generated by pigi_sapien.assets.generate (PartNet-Mobility layout).",
+        "models": entries,
+    }
     (root / "catalog.json").write_text(json.dumps(catalog, indent=1) + "\n")
     return catalog

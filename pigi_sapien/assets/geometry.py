@@ -136,8 +136,7 @@ def _closed_doors(model: PartNetModel, door_links: list[str], q0: dict[str, floa
     Most PartNet-Mobility doors are shut at 0, but not all (Fridge/10905 is not), so measure it.
     """
     q = dict(q0)
-    body = [link for link in model.all_links()
-            if link not in {g for d in door_links for g in rigid_group(model, d)}]
+    body = [link for link in model.all_links() if link not in {g for d in door_links for g in rigid_group(model, d)}]
     body_bounds = model.links_mesh(body, q).bounds
     for link in door_links:
         joint = model.urdf.parent_joint(link)
@@ -174,7 +173,9 @@ def _snap_horizontal(v: np.ndarray) -> np.ndarray:
     return out
 
 
-def _doors(model: PartNetModel, body: trimesh.Trimesh, qclosed: dict[str, float]) -> tuple[list[Door], np.ndarray | None]:
+def _doors(
+    model: PartNetModel, body: trimesh.Trimesh, qclosed: dict[str, float]
+) -> tuple[list[Door], np.ndarray | None]:
     door_links = _door_links(model)
     if not door_links:
         return [], None
@@ -204,18 +205,36 @@ def _doors(model: PartNetModel, body: trimesh.Trimesh, qclosed: dict[str, float]
             if gain > best_gain:
                 best_sign, best_gain = sign, gain
         doors.append(
-            Door("", link, joint.name, _vec(hinge_point), _vec(hinge_axis), joint.lower, joint.upper,
-                 closed, best_sign, _vec(_handle_point(model, link, qclosed, hinge_point, hinge_axis, front)))
+            Door(
+                "",
+                link,
+                joint.name,
+                _vec(hinge_point),
+                _vec(hinge_axis),
+                joint.lower,
+                joint.upper,
+                closed,
+                best_sign,
+                _vec(_handle_point(model, link, qclosed, hinge_point, hinge_axis, front)),
+            )
         )
     # Name doors in order along the front, so door1 is the leftmost seen from outside.
     lateral = np.cross(np.array([0.0, 0.0, 1.0]), front)
     order = sorted(doors, key=lambda d: (-float(np.dot(d.handle, lateral)), -d.handle[2]))
-    named = [Door(f"door{i + 1}", *(getattr(d, f) for f in list(Door.__dataclass_fields__)[1:])) for i, d in enumerate(order)]
+    named = [
+        Door(f"door{i + 1}", *(getattr(d, f) for f in list(Door.__dataclass_fields__)[1:])) for i, d in enumerate(order)
+    ]
     return named, front
 
 
-def _handle_point(model: PartNetModel, link: str, qclosed: dict[str, float], hinge_point: np.ndarray,
-                  hinge_axis: np.ndarray, front: np.ndarray) -> np.ndarray:
+def _handle_point(
+    model: PartNetModel,
+    link: str,
+    qclosed: dict[str, float],
+    hinge_point: np.ndarray,
+    hinge_axis: np.ndarray,
+    front: np.ndarray,
+) -> np.ndarray:
     poses = model.urdf.link_poses(qclosed)
     group = rigid_group(model, link)
     handle_parts = [
@@ -241,10 +260,11 @@ def _handle_point(model: PartNetModel, link: str, qclosed: dict[str, float], hin
     return point
 
 
-def _spaces(body: trimesh.Trimesh, body_link: str, doors: list[Door], front: np.ndarray,
-            door_boxes: dict[str, np.ndarray]) -> list[Space]:
+def _spaces(
+    body: trimesh.Trimesh, body_link: str, doors: list[Door], front: np.ndarray, door_boxes: dict[str, np.ndarray]
+) -> list[Space]:
     lo, hi = body.bounds
-    size = hi - lo
+    hi - lo
     depth_axis = int(np.argmax(np.abs(front)))
     spaces: list[Space] = []
     for door in doors:
@@ -265,8 +285,17 @@ def _merge_space(spaces: list[Space], box: Box, door: str, body_link: str) -> No
     spaces.append(Space(f"space{len(spaces) + 1}", body_link, box, (door,)))
 
 
-def _space_box(body: trimesh.Trimesh, door: Door, dlo: np.ndarray, dhi: np.ndarray, vfrac: float,
-               depth_axis: int, front: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> Box | None:
+def _space_box(
+    body: trimesh.Trimesh,
+    door: Door,
+    dlo: np.ndarray,
+    dhi: np.ndarray,
+    vfrac: float,
+    depth_axis: int,
+    front: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+) -> Box | None:
     """The free box around a seed behind the door, found by casting rays along the six axes."""
     size = hi - lo
     best: Box | None = None
@@ -311,7 +340,8 @@ def _top_surfaces(model: PartNetModel, links: list[str], qclosed: dict[str, floa
     grid = np.array([(x, y, hi[2] + 0.01 * (hi[2] - lo[2]) + 1e-3) for x in xs for y in ys])
     intersector = trimesh.ray.ray_triangle.RayMeshIntersector(mesh)
     locations, index_ray, index_tri = intersector.intersects_location(
-        grid, np.tile([0.0, 0.0, -1.0], (len(grid), 1)), multiple_hits=True)
+        grid, np.tile([0.0, 0.0, -1.0], (len(grid), 1)), multiple_hits=True
+    )
     top = np.full(len(grid), -math.inf)
     top_tri = np.full(len(grid), -1)
     for loc, ray, tri in zip(locations, index_ray, index_tri, strict=True):
@@ -339,13 +369,24 @@ def _scaled(obj: object, s: float) -> object:
     if isinstance(obj, Box):
         return Box(_vec(np.array(obj.lo) * s), _vec(np.array(obj.hi) * s))
     if isinstance(obj, Door):
-        return Door(obj.name, obj.link, obj.joint, _vec(np.array(obj.hinge_point) * s), obj.hinge_axis,
-                    obj.lower, obj.upper, obj.closed, obj.open_sign, _vec(np.array(obj.handle) * s))
+        return Door(
+            obj.name,
+            obj.link,
+            obj.joint,
+            _vec(np.array(obj.hinge_point) * s),
+            obj.hinge_axis,
+            obj.lower,
+            obj.upper,
+            obj.closed,
+            obj.open_sign,
+            _vec(np.array(obj.handle) * s),
+        )
     if isinstance(obj, Space):
         return Space(obj.name, obj.link, _scaled(obj.box, s), obj.doors)  # type: ignore[arg-type]
     if isinstance(obj, Surface):
-        return Surface(obj.name, obj.link, (obj.lo[0] * s, obj.lo[1] * s), (obj.hi[0] * s, obj.hi[1] * s),
-                       obj.z * s, obj.space)
+        return Surface(
+            obj.name, obj.link, (obj.lo[0] * s, obj.lo[1] * s), (obj.hi[0] * s, obj.hi[1] * s), obj.z * s, obj.space
+        )
     raise TypeError(obj)
 
 
@@ -375,8 +416,9 @@ def derive_geometry(model: PartNetModel, size: SizeRule | None = None) -> ModelG
             spaces = _spaces(body, body_links[0], doors, front, door_boxes)
         for space in spaces:
             b = space.box
-            surfaces.append(Surface(f"{space.name}_floor", space.link, (b.lo[0], b.lo[1]), (b.hi[0], b.hi[1]),
-                                    b.lo[2], space.name))
+            surfaces.append(
+                Surface(f"{space.name}_floor", space.link, (b.lo[0], b.lo[1]), (b.hi[0], b.hi[1]), b.lo[2], space.name)
+            )
         surfaces += _top_surfaces(model, body_links, qclosed)
     elif kind == "table":
         surfaces = _top_surfaces(model, links, qclosed)

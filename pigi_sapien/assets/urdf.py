@@ -170,7 +170,7 @@ def _geometry(element: ET.Element, link: str, tag: str, path: Path) -> Geometry:
         sx, sy, sz = _floats(mesh.get("scale") or "1 1 1", 3, "scale", path)
         return Geometry("mesh", str(mesh.get("filename")), origin, (sx, sy, sz), name=name)
     primitives = {"box": ("size", 3), "cylinder": ("radius length", 2), "sphere": ("radius", 1)}
-    for kind, (attrs, n) in primitives.items():
+    for kind, (attrs, _n) in primitives.items():
         prim = element.find(f"geometry/{kind}")
         if prim is None:
             continue
@@ -225,8 +225,7 @@ def parse_urdf(path: Path) -> Urdf:
         if jtype == "continuous":
             lower, upper = -math.pi, math.pi
         joints.append(
-            Joint(name, jtype, plink, clink, _origin(element.find("origin"), path), (ax[0], ax[1], ax[2]),
-                  lower, upper)
+            Joint(name, jtype, plink, clink, _origin(element.find("origin"), path), (ax[0], ax[1], ax[2]), lower, upper)
         )
     if not links:
         raise AssetError(f"{path}: URDF has no links")

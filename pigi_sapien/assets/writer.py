@@ -65,7 +65,7 @@ def write_model(spec: ModelSpec, directory: Path) -> None:
     """Write one model; the output depends only on `spec` (byte-identical on every run)."""
     objs = directory / "textured_objs"
     objs.mkdir(parents=True, exist_ok=True)
-    urdf = ["<?xml version=\"1.0\" ?>", f"<robot name={quoteattr(spec.name)}>", "\t<link name=\"base\"/>"]
+    urdf = ['<?xml version="1.0" ?>', f"<robot name={quoteattr(spec.name)}>", '\t<link name="base"/>']
     counter = 0
     for link in spec.links:
         urdf.append(f"\t<link name={quoteattr(link.name)}>")
@@ -78,23 +78,33 @@ def write_model(spec: ModelSpec, directory: Path) -> None:
         for tag in ("visual", "collision"):
             for part_name, filename in files:
                 name_attr = f" name={quoteattr(part_name)}" if tag == "visual" else ""
-                urdf += [f"\t\t<{tag}{name_attr}>", "\t\t\t<origin xyz=\"0 0 0\"/>",
-                         f"\t\t\t<geometry>\n\t\t\t\t<mesh filename=\"{filename}\"/>\n\t\t\t</geometry>",
-                         f"\t\t</{tag}>"]
+                urdf += [
+                    f"\t\t<{tag}{name_attr}>",
+                    '\t\t\t<origin xyz="0 0 0"/>',
+                    f'\t\t\t<geometry>\n\t\t\t\t<mesh filename="{filename}"/>\n\t\t\t</geometry>',
+                    f"\t\t</{tag}>",
+                ]
         urdf.append("\t</link>")
     for joint in spec.joints:
-        urdf += [f"\t<joint name={quoteattr(joint.name)} type={quoteattr(joint.type)}>",
-                 f"\t\t<origin xyz=\"{_fmt(joint.xyz)}\"/>",
-                 f"\t\t<axis xyz=\"{_fmt(joint.axis)}\"/>",
-                 f"\t\t<child link={quoteattr(joint.child)}/>",
-                 f"\t\t<parent link={quoteattr(joint.parent)}/>"]
+        urdf += [
+            f"\t<joint name={quoteattr(joint.name)} type={quoteattr(joint.type)}>",
+            f'\t\t<origin xyz="{_fmt(joint.xyz)}"/>',
+            f'\t\t<axis xyz="{_fmt(joint.axis)}"/>',
+            f"\t\t<child link={quoteattr(joint.child)}/>",
+            f"\t\t<parent link={quoteattr(joint.parent)}/>",
+        ]
         if joint.type in ("revolute", "prismatic"):
-            urdf.append(f"\t\t<limit lower=\"{joint.limits[0]:.6g}\" upper=\"{joint.limits[1]:.6g}\"/>")
+            urdf.append(f'\t\t<limit lower="{joint.limits[0]:.6g}" upper="{joint.limits[1]:.6g}"/>')
         urdf.append("\t</joint>")
     urdf.append("</robot>")
     (directory / "mobility.urdf").write_text("\n".join(urdf) + "\n")
-    meta = {"model_id": spec.name, "anno_id": directory.name, "model_cat": spec.category,
-            "source": "pigi-sapien generator", **spec.meta}
+    meta = {
+        "model_id": spec.name,
+        "anno_id": directory.name,
+        "model_cat": spec.category,
+        "source": "pigi-sapien generator",
+        **spec.meta,
+    }
     (directory / "meta.json").write_text(json.dumps(meta, indent=1, sort_keys=True) + "\n")
     semantics = [f"{link.name} {link.semantic[0]} {link.semantic[1]}" for link in spec.links if link.semantic]
     (directory / "semantics.txt").write_text("\n".join(semantics) + "\n")
@@ -102,4 +112,6 @@ def write_model(spec: ModelSpec, directory: Path) -> None:
 
 def box(lo: tuple[float, float, float], hi: tuple[float, float, float]) -> trimesh.Trimesh:
     lo_a, hi_a = np.array(lo), np.array(hi)
-    return trimesh.creation.box(extents=hi_a - lo_a, transform=trimesh.transformations.translation_matrix((lo_a + hi_a) / 2))
+    return trimesh.creation.box(
+        extents=hi_a - lo_a, transform=trimesh.transformations.translation_matrix((lo_a + hi_a) / 2)
+    )

@@ -16,8 +16,10 @@ def _cmd_render(args: argparse.Namespace) -> int:
     from pigi_sapien.config.task import load_task
 
     summary = render_scene(load_task(Path(args.task)), args.seed, Path(args.out))
-    print(f"wrote {summary['out']}: scene.png, segmentation.png, {summary['crops']} crops "
-          f"({summary['visible']} visible), spec.json; goal {summary['goal']}; resampled {summary['resampled']}x")
+    print(
+        f"wrote {summary['out']}: scene.png, segmentation.png, {summary['crops']} crops "
+        f"({summary['visible']} visible), spec.json; goal {summary['goal']}; resampled {summary['resampled']}x"
+    )
     return 0
 
 

@@ -39,8 +39,11 @@ def render_scene(config: TaskConfig, seed: int, out: Path) -> dict[str, object]:
         for crop in crops:
             Image.fromarray(crop.image).save(tmp / "crops" / f"{crop.name.replace(':', '__')}.png")
         segments = {
-            name: {"ids": ids, "visible_pixels": next(c.visible_pixels for c in crops if c.name == name),
-                   "window": next(c.window for c in crops if c.name == name)}
+            name: {
+                "ids": ids,
+                "visible_pixels": next(c.visible_pixels for c in crops if c.name == name),
+                "window": next(c.window for c in crops if c.name == name),
+            }
             for name, ids in built.segment_ids().items()
         }
         (tmp / "segments.json").write_text(json.dumps(segments, indent=1) + "\n")
@@ -55,8 +58,13 @@ def render_scene(config: TaskConfig, seed: int, out: Path) -> dict[str, object]:
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
-    summary = {"out": str(out), "objects": len(spec.objects), "crops": len(crops),
-               "visible": sum(c.visible_pixels > 0 for c in crops), "resampled": len(realised.rejections),
-               "goal": f"{spec.goal.kind}({spec.goal.object}{', ' + spec.goal.target if spec.goal.target else ''})"}
+    summary = {
+        "out": str(out),
+        "objects": len(spec.objects),
+        "crops": len(crops),
+        "visible": sum(c.visible_pixels > 0 for c in crops),
+        "resampled": len(realised.rejections),
+        "goal": f"{spec.goal.kind}({spec.goal.object}{', ' + spec.goal.target if spec.goal.target else ''})",
+    }
     log.info("rendered %s", summary)
     return summary

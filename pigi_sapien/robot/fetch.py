@@ -26,11 +26,19 @@ from pigi_sapien.paths import cache_dir
 log = logging.getLogger(__name__)
 
 BASE_JOINTS = ("root_x_axis_joint", "root_y_axis_joint", "root_z_rotation_joint")
-ARM_JOINTS = ("shoulder_pan_joint", "shoulder_lift_joint", "upperarm_roll_joint", "elbow_flex_joint",
-              "forearm_roll_joint", "wrist_flex_joint", "wrist_roll_joint")
+ARM_JOINTS = (
+    "shoulder_pan_joint",
+    "shoulder_lift_joint",
+    "upperarm_roll_joint",
+    "elbow_flex_joint",
+    "forearm_roll_joint",
+    "wrist_flex_joint",
+    "wrist_roll_joint",
+)
 END_EFFECTOR = "gripper_link"
-# Arm folded beside the torso (what Fetch drives with), torso down.
-TUCKED_ARM = (1.32, 1.4, -0.2, 1.72, 0.0, 1.66, 0.0)
+# Arm folded beside the torso. The classic Fetch tuck (1.32, 1.4, -0.2, 1.72, 0, 1.66, 0) touches the
+# torso's convex hull in mplib, so the start pose folds the arm the other way, clear of it.
+TUCKED_ARM = (1.32, 0.7, 0.0, -2.0, 0.0, -0.57, 0.0)
 SRDF_SAMPLES = 20000
 PREP_VERSION = "1"
 
@@ -117,8 +125,8 @@ def generate_srdf(urdf: Path, shipped_srdf: Path, samples: int, seed: int = 0) -
         q = rng.uniform(lower, upper)
         planner.robot.set_qpos(q, True)
         for collision in planner.planning_world.collide_full():
-            pair = tuple(sorted((collision.link_name1, collision.link_name2)))
-            counts[pair] = counts.get(pair, 0) + 1  # type: ignore[index]
+            a, b = sorted((collision.link_name1, collision.link_name2))
+            counts[(a, b)] = counts.get((a, b), 0) + 1
     disabled = {pair for pair, n in counts.items() if n == samples}
     shipped = re.findall(r'link1="([^"]+)"\s+link2="([^"]+)"', shipped_srdf.read_text())
     disabled |= {tuple(sorted(p)) for p in shipped}  # type: ignore[misc]

@@ -107,7 +107,7 @@ def build_scene(spec: SceneSpec) -> BuiltScene:
         model = load_model(entry.path)
         urdf_path = simulation_urdf(model, geometry.body_links)
         movable = any(j.movable for j in model.urdf.joints)
-        if obj.kind == "food" or not movable and obj.kind not in ("table", "fridge"):
+        if obj.kind == "food" or (not movable and obj.kind not in ("table", "fridge")):
             actor = _build_rigid(scene, urdf_path, geometry.scale, obj.name)
             actor.set_pose(to_sapien(obj.pose))
             built.actors[obj.name] = actor

@@ -51,5 +51,6 @@ def take_picture(built: BuiltScene, camera: sapien.render.RenderCameraComponent)
     if color.dtype != np.uint8:
         color = (np.clip(color, 0, 1) * 255).astype(np.uint8)
     seg = np.asarray(camera.get_picture("PositionSegmentation"))[..., 3].astype(np.int64)
-    return Picture(color[..., :3].copy(), seg, np.asarray(camera.get_intrinsic_matrix()),
-                   np.asarray(camera.get_extrinsic_matrix()))
+    return Picture(
+        color[..., :3].copy(), seg, np.asarray(camera.get_intrinsic_matrix()), np.asarray(camera.get_extrinsic_matrix())
+    )

@@ -50,7 +50,7 @@ def entity_points(entity: sapien.Entity) -> np.ndarray:
 def _square(u0: float, v0: float, u1: float, v1: float, w: int, h: int) -> tuple[int, int, int, int]:
     side = max(u1 - u0, v1 - v0) * (1 + 2 * PAD) + 4
     cu, cv = (u0 + u1) / 2, (v0 + v1) / 2
-    a = [int(round(cu - side / 2)), int(round(cv - side / 2)), int(round(cu + side / 2)), int(round(cv + side / 2))]
+    a = [round(cu - side / 2), round(cv - side / 2), round(cu + side / 2), round(cv + side / 2)]
     a[0], a[1] = max(a[0], 0), max(a[1], 0)
     a[2], a[3] = min(a[2], w), min(a[3], h)
     if a[2] <= a[0] or a[3] <= a[1]:
@@ -72,10 +72,14 @@ def object_crops(built: BuiltScene, picture: Picture, size: int) -> list[Crop]:
             pts = np.concatenate([entity_points(e) for e in entities])
             uv = picture.project(pts) if len(pts) else np.zeros((0, 2))
             uv = uv[~np.isnan(uv).any(axis=1)]
-            window = _square(*uv.min(axis=0), *uv.max(axis=0), w, h) if len(uv) else (0, 0, w, h)
+            if len(uv):
+                (u0, v0), (u1, v1) = uv.min(axis=0), uv.max(axis=0)
+                window = _square(float(u0), float(v0), float(u1), float(v1), w, h)
+            else:
+                window = (0, 0, w, h)
         u0, v0, u1, v1 = window
         patch = np.where(mask[v0:v1, u0:u1, None], picture.rgb[v0:v1, u0:u1], np.array(BACKGROUND, np.uint8))
-        image = np.asarray(Image.fromarray(patch.astype(np.uint8)).resize((size, size), Image.BILINEAR))
+        image = np.asarray(Image.fromarray(patch.astype(np.uint8)).resize((size, size), Image.Resampling.BILINEAR))
         crops.append(Crop(name, image, count, window))
     return crops
 
@@ -84,7 +88,7 @@ def segmentation_image(built: BuiltScene, picture: Picture) -> np.ndarray:
     """A colour per object (doors apart from their fridge), for people to look at."""
     rng = np.random.default_rng(0)
     out = np.zeros((*picture.segmentation.shape, 3), np.uint8)
-    for name, entities in sorted(built.segments.items()):
+    for _name, entities in sorted(built.segments.items()):
         colour = rng.integers(40, 256, 3).astype(np.uint8)
         out[np.isin(picture.segmentation, [e.per_scene_id for e in entities])] = colour
     return out

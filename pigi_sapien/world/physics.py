@@ -42,7 +42,7 @@ def settle(built: BuiltScene, seconds: float = 1.0) -> SettleReport:
     if overlap is not None:
         a, b, depth = overlap
         return SettleReport(False, f"{a} interpenetrates {b} by {depth * 1000:.0f} mm", 0.0, 1)
-    steps = int(round(seconds / TIMESTEP))
+    steps = round(seconds / TIMESTEP)
     drift = 0.0
     for step in range(1, steps + 1):
         built.scene.step()

@@ -18,6 +18,9 @@ from pigi_sapien.robot.fetch import TUCKED_ARM
 from pigi_sapien.world.spec import CameraSpec, GoalSpec, ModelRef, ObjectSpec, Pose, RobotSpec, SceneSpec
 
 TABLE_GAP = 0.35
+Rect = tuple[np.ndarray, np.ndarray]
+# (table name, top lo xy, top hi xy, top z, footprints of the fridges on it)
+TableTop = tuple[str, np.ndarray, np.ndarray, float, list[Rect]]
 FOOD_CLEARANCE = 0.012
 
 
@@ -56,8 +59,16 @@ class _Sampler:
     def ref(self, entry: CatalogEntry, pool: ModelPool) -> ModelRef:
         return ModelRef(pool.root or self.config.assets.root, entry.key)
 
-    def place_food(self, foods: list[CatalogEntry], support: str, lo: np.ndarray, hi: np.ndarray, z: float,
-                   frame: tuple[np.ndarray, float], max_height: float) -> bool:
+    def place_food(
+        self,
+        foods: list[CatalogEntry],
+        support: str,
+        lo: np.ndarray,
+        hi: np.ndarray,
+        z: float,
+        frame: tuple[np.ndarray, float],
+        max_height: float,
+    ) -> bool:
         """Sample a food pose inside a rectangle given in a support frame (origin xy, yaw)."""
         entry = self.pick(foods)
         geometry = entry_geometry(entry)
@@ -78,28 +89,34 @@ class _Sampler:
             center = np.array(geometry.bounds.center[:2])  # model origin may not be its centre
             xy_origin = xy - _rot(yaw) @ center
             pose = Pose.from_xyz_yaw(float(xy_origin[0]), float(xy_origin[1]), z - geometry.bounds.lo[2] + 0.002, yaw)
-            self.objects.append(ObjectSpec(self.name(entry.name), "food", self.ref(entry, self.config.assets.foods),
-                                           pose, support))
+            self.objects.append(
+                ObjectSpec(self.name(entry.name), "food", self.ref(entry, self.config.assets.foods), pose, support)
+            )
             self.placed.append((xy, radius, support))
             return True
         return False
 
     def sample(self) -> SceneSpec:
         cfg, scene = self.config, self.config.scene
-        tables, fridges, foods = (self.pool(cfg.assets.tables, "table"), self.pool(cfg.assets.fridges, "fridge"),
-                                  self.pool(cfg.assets.foods, "food"))
+        tables, fridges, foods = (
+            self.pool(cfg.assets.tables, "table"),
+            self.pool(cfg.assets.fridges, "fridge"),
+            self.pool(cfg.assets.foods, "food"),
+        )
         x = 0.0
-        table_tops: list[tuple[str, np.ndarray, np.ndarray, float, list[tuple[np.ndarray, np.ndarray]]]] = []
-        for t in range(1, scene.tables + 1):
+        table_tops: list[TableTop] = []
+        for _ in range(scene.tables):
             entry = self.pick(tables)
             geometry = entry_geometry(entry)
             top = geometry.surfaces[0]
             cx = x - geometry.bounds.lo[0]
             x = cx + geometry.bounds.hi[0] + TABLE_GAP
             name = self.name("table")
-            self.objects.append(ObjectSpec(name, "table", self.ref(entry, cfg.assets.tables),
-                                           Pose.from_xyz_yaw(cx, 0.0, 0.0, 0.0)))
-            table_tops.append((name, np.array(top.lo) + (cx, 0), np.array(top.hi) + (cx, 0), top.z, []))
+            self.objects.append(
+                ObjectSpec(name, "table", self.ref(entry, cfg.assets.tables), Pose.from_xyz_yaw(cx, 0.0, 0.0, 0.0))
+            )
+            shift = np.array([cx, 0.0])
+            table_tops.append((name, np.array(top.lo) + shift, np.array(top.hi) + shift, top.z, []))
         for t in scene.fridge_tables:
             tname, tlo, thi, tz, blocked = table_tops[t - 1]
             entry = self.pick(fridges)
@@ -119,15 +136,23 @@ class _Sampler:
                 doors.append((door.name, value))
             fname = self.name("fridge")
             pose = Pose.from_xyz_yaw(fx, y, tz - g.bounds.lo[2] + 0.001, yaw)
-            self.objects.append(ObjectSpec(fname, "fridge", self.ref(entry, cfg.assets.fridges), pose, tname,
-                                           tuple(doors)))
+            self.objects.append(
+                ObjectSpec(fname, "fridge", self.ref(entry, cfg.assets.fridges), pose, tname, tuple(doors))
+            )
             blocked.append(_footprint(g, fx, y, yaw))
             for space in g.spaces:
                 floor = next(s for s in g.surfaces if s.space == space.name)
                 height = space.box.size[2]
                 for _ in range(int(self.rng.integers(scene.foods_per_fridge[0], scene.foods_per_fridge[1] + 1))):
-                    self.place_food(foods, f"{fname}:{space.name}", np.array(floor.lo), np.array(floor.hi),
-                                    pose.p[2] + floor.z, (np.array(pose.p[:2]), yaw), height - 0.015)
+                    self.place_food(
+                        foods,
+                        f"{fname}:{space.name}",
+                        np.array(floor.lo),
+                        np.array(floor.hi),
+                        pose.p[2] + floor.z,
+                        (np.array(pose.p[:2]), yaw),
+                        height - 0.015,
+                    )
                 if scene.foods_per_fridge[1] > 0:
                     break  # one compartment per fridge holds food; others stay free destinations
         for tname, tlo, thi, tz, blocked in table_tops:
@@ -167,7 +192,7 @@ class _Sampler:
             raise SceneError("no destination space for the goal")
         return GoalSpec("in", obj.name, spaces[int(self.rng.integers(len(spaces)))])
 
-    def robot(self, tops: list[tuple[str, np.ndarray, np.ndarray, float, list[tuple[np.ndarray, np.ndarray]]]]) -> RobotSpec:
+    def robot(self, tops: list[TableTop]) -> RobotSpec:
         x_lo, x_hi = tops[0][1][0] + 0.2, tops[-1][2][0] - 0.2
         front = min(t[1][1] for t in tops)
         x = float(self.rng.uniform(x_lo, x_hi))
@@ -175,19 +200,22 @@ class _Sampler:
         yaw = math.pi / 2 + float(self.rng.uniform(-0.4, 0.4))
         return RobotSpec((x, y, yaw), float(self.rng.uniform(0.0, 0.3)), TUCKED_ARM)
 
-    def camera(self, tops: list[tuple[str, np.ndarray, np.ndarray, float, list[tuple[np.ndarray, np.ndarray]]]]) -> CameraSpec:
+    def camera(self, tops: list[TableTop]) -> CameraSpec:
         c = self.config.camera
         cx = (tops[0][1][0] + tops[-1][2][0]) / 2
         eye = (cx + c.eye_offset[0], c.eye_offset[1], c.eye_offset[2])
         return CameraSpec(eye, (cx, 0.0, c.target_height), c.width, c.height, c.fovy_deg, c.crop_size)
 
 
-def _free_rects(lo: np.ndarray, hi: np.ndarray, blocked: list[tuple[np.ndarray, np.ndarray]]) -> list[tuple[np.ndarray, np.ndarray]]:
+def _free_rects(lo: np.ndarray, hi: np.ndarray, blocked: list[Rect]) -> list[Rect]:
     """Parts of a table top rectangle left free by the fridge footprints (left, right and front strips)."""
     rects = [(lo, hi)] if not blocked else []
     for blo, bhi in blocked:
-        rects += [(lo, np.array([blo[0] - 0.02, hi[1]])), (np.array([bhi[0] + 0.02, lo[1]]), hi),
-                  (lo, np.array([hi[0], blo[1] - 0.02]))]
+        rects += [
+            (lo, np.array([blo[0] - 0.02, hi[1]])),
+            (np.array([bhi[0] + 0.02, lo[1]]), hi),
+            (lo, np.array([hi[0], blo[1] - 0.02])),
+        ]
     return [(a, b) for a, b in rects if np.all(b - a > 0.1)]
 
 

@@ -88,17 +88,30 @@ class SceneSpec:
     def from_json(text: str) -> "SceneSpec":
         d = json.loads(text)
         objects = tuple(
-            ObjectSpec(o["name"], o["kind"], ModelRef(**o["model"]), _pose(o["pose"]), o["support"],
-                       tuple((n, float(v)) for n, v in o["doors"]))
+            ObjectSpec(
+                o["name"],
+                o["kind"],
+                ModelRef(**o["model"]),
+                _pose(o["pose"]),
+                o["support"],
+                tuple((n, float(v)) for n, v in o["doors"]),
+            )
             for o in d["objects"]
         )
         r = d["robot"]
         robot = RobotSpec(tuple(r["base"]), r["torso"], tuple(r["arm"]))  # type: ignore[arg-type]
         c = d["camera"]
-        camera = CameraSpec(tuple(c["eye"]), tuple(c["target"]), c["width"], c["height"],  # type: ignore[arg-type]
-                            c["fovy_deg"], c["crop_size"])
-        return SceneSpec(d["task"], d["seed"], objects, robot, GoalSpec(**d["goal"]), camera, d["attempt"],
-                         d.get("meta", {}))
+        camera = CameraSpec(
+            tuple(c["eye"]),
+            tuple(c["target"]),
+            c["width"],
+            c["height"],  # type: ignore[arg-type]
+            c["fovy_deg"],
+            c["crop_size"],
+        )
+        return SceneSpec(
+            d["task"], d["seed"], objects, robot, GoalSpec(**d["goal"]), camera, d["attempt"], d.get("meta", {})
+        )
 
 
 def _pose(d: dict[str, Any]) -> Pose:

@@ -1,0 +1,41 @@
+# Two commands do everything on a fresh machine: `make demo` (the main job) and `make test`.
+# Both run the idempotent set-up first: system packages for headless rendering (only when needed),
+# the pinned virtual environment at .venv, and Fetch's derived planning files (cached).
+PYTHON ?= python3
+VENV := .venv
+STAMP := $(VENV)/.installed
+export VK_ICD_FILENAMES ?= $(shell [ -d /proc/driver/nvidia ] || [ ! -f /usr/share/vulkan/icd.d/lvp_icd.json ] || echo /usr/share/vulkan/icd.d/lvp_icd.json)
+
+.PHONY: setup system demo test lint lock bench clean-cache
+
+setup: system $(STAMP)
+	@$(VENV)/bin/pigi prepare
+
+system:
+	@bash scripts/setup_system.sh
+
+$(STAMP): requirements.lock pyproject.toml
+	@$(PYTHON) -c 'import sys; assert sys.version_info[:2] == (3, 11), "Python 3.11 is required, found " + sys.version' 
+	@[ -x $(VENV)/bin/python ] || $(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/pip install -q --disable-pip-version-check -r requirements.lock
+	$(VENV)/bin/pip install -q --disable-pip-version-check --no-deps -e .
+	@touch $(STAMP)
+
+demo: setup
+	$(VENV)/bin/pigi demo
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check pigi_sapien tests scripts
+	$(VENV)/bin/mypy
+
+test: setup lint
+	$(VENV)/bin/pytest -q
+
+bench: setup
+	$(VENV)/bin/python scripts/bench_world.py
+
+# Regenerate the lock from requirements.in (needs the network and a clean venv).
+lock:
+	rm -rf /tmp/pigi-lock-venv && $(PYTHON) -m venv /tmp/pigi-lock-venv
+	/tmp/pigi-lock-venv/bin/pip install -q -r requirements.in
+	/tmp/pigi-lock-venv/bin/pip freeze --exclude-editable > requirements.lock

@@ -1,0 +1,41 @@
+from pathlib import Path
+
+import numpy as np
+
+from pigi_sapien.assets.convex import collision_pieces, greedy_boxes, simulation_urdf
+from pigi_sapien.assets.geometry import derive_geometry
+from pigi_sapien.assets.partnet import PartNetModel
+from pigi_sapien.assets.urdf import parse_urdf
+from pigi_sapien.paths import PARTNET_ASSETS_DIR
+
+
+def test_greedy_boxes_cover_exactly() -> None:
+    rng = np.random.default_rng(0)
+    grid = rng.random((9, 7, 5)) > 0.5
+    covered = np.zeros_like(grid, dtype=int)
+    for lo, hi in greedy_boxes(grid):
+        covered[lo[0] : hi[0], lo[1] : hi[1], lo[2] : hi[2]] += 1
+    assert np.array_equal(covered, grid.astype(int))
+
+
+def test_hollow_real_fridge_body_keeps_its_cavity_free(shared_partnet: Path) -> None:
+    model = PartNetModel(shared_partnet / "MiniFridge" / "10797")
+    geometry = derive_geometry(model)
+    space = geometry.spaces[0].box
+    centre = space.center / geometry.scale  # pieces are in unscaled link units
+    pieces = collision_pieces(model, "link_0", hollow=True)
+    assert len(pieces) > 5
+    poses = model.urdf.link_poses()
+    inv = np.linalg.inv(poses["link_0"])
+    local = (inv[:3, :3] @ centre) + inv[:3, 3]
+    assert not any(p.contains([local])[0] for p in pieces), "a piece fills the fridge's interior"
+
+
+def test_simulation_urdf_is_cached_and_parses() -> None:
+    model = PartNetModel(PARTNET_ASSETS_DIR / "Fridge" / "fridge_05")
+    geometry = derive_geometry(model)
+    first = simulation_urdf(model, geometry.body_links)
+    assert simulation_urdf(model, geometry.body_links) == first
+    urdf = parse_urdf(first)
+    assert [j.name for j in urdf.joints] == [j.name for j in model.urdf.joints]
+    assert all(link.collisions for link in urdf.links if link.visuals)

@@ -1,0 +1,38 @@
+import xml.etree.ElementTree as ET
+
+import numpy as np
+
+from pigi_sapien.robot.fetch import ARM_JOINTS, BASE_JOINTS, END_EFFECTOR, TUCKED_ARM, fetch_files
+
+
+def test_planning_urdf_has_no_continuous_joints_and_hulls_exist() -> None:
+    files = fetch_files()
+    root = ET.parse(files.planning_urdf).getroot()
+    types = {j.get("name"): j.get("type") for j in root.iter("joint")}
+    assert "continuous" not in types.values()
+    assert types["root_z_rotation_joint"] == "revolute"
+    for mesh in root.iter("mesh"):
+        filename = mesh.get("filename", "")
+        if filename.lower().endswith(".stl"):
+            assert (files.planning_urdf.parent / f"{filename}.convex.stl").is_file()
+
+
+def test_generated_srdf_disables_more_than_the_shipped_one() -> None:
+    files = fetch_files()
+    pairs = ET.parse(files.srdf).getroot().findall("disable_collisions")
+    assert len(pairs) > 10
+
+
+def test_mplib_loads_the_planning_files() -> None:
+    import mplib
+
+    files = fetch_files()
+    planner = mplib.Planner(urdf=str(files.planning_urdf), srdf=str(files.srdf), move_group=END_EFFECTOR)
+    names = planner.user_joint_names
+    assert all(j in names for j in (*BASE_JOINTS, *ARM_JOINTS))
+    # The tucked start configuration is free of self-collision with the generated SRDF.
+    q = np.zeros(len(names))
+    for joint, value in zip(ARM_JOINTS, TUCKED_ARM, strict=True):
+        q[names.index(joint)] = value
+    q[names.index("torso_lift_joint")] = 0.2
+    assert planner.check_for_self_collision(qpos=q) == []

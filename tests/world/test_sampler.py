@@ -1,0 +1,65 @@
+from pathlib import Path
+
+import pytest
+
+from pigi_sapien.config.task import load_task
+from pigi_sapien.errors import AssetError
+from pigi_sapien.world.sampler import sample_spec
+from pigi_sapien.world.spec import SceneSpec
+
+
+def test_same_seed_same_spec_and_json_round_trip(task_path: Path) -> None:
+    config = load_task(task_path)
+    for seed in range(4):
+        spec = sample_spec(config, seed)
+        assert sample_spec(config, seed) == spec
+        assert SceneSpec.from_json(spec.to_json()) == spec
+    assert sample_spec(config, 0) != sample_spec(config, 1)
+
+
+def test_layout_follows_the_task(task_path: Path) -> None:
+    config = load_task(task_path)
+    for seed in range(6):
+        spec = sample_spec(config, seed)
+        names = {o.name for o in spec.objects}
+        fridges = [o for o in spec.objects if o.kind == "fridge"]
+        assert len(fridges) == len(config.scene.fridge_tables)
+        assert all(f.support in names for f in fridges)
+        goal = spec.goal
+        assert goal.kind == config.goal.kind
+        start = spec.object(goal.object).support or ""
+        assert start.startswith("fridge") == (config.goal.start == "fridge")
+        if goal.kind == "in":
+            assert goal.target is not None and goal.target != start
+            if config.goal.target == "other_fridge":
+                assert goal.target.split(":")[0] != start.split(":")[0]
+
+
+def test_doors_closed_about_half_the_time() -> None:
+    config = load_task(Path("tasks/two_fridge_in.yaml"))
+    closed = total = 0
+    for seed in range(40):
+        spec = sample_spec(config, seed)
+        for fridge in (o for o in spec.objects if o.kind == "fridge"):
+            for _, value in fridge.doors:
+                total += 1
+                closed += value == 0.0
+    assert 0.3 < closed / total < 0.7
+
+
+def test_unknown_model_id_is_an_asset_error(tmp_path: Path) -> None:
+    path = tmp_path / "t.yaml"
+    path.write_text("task: t\ngoal: {kind: holding}\nassets: {fridges: {models: [Fridge/nope]}}\n")
+    with pytest.raises(AssetError, match="unknown model id 'Fridge/nope'"):
+        sample_spec(load_task(path), 0)
+
+
+def test_real_fridges_from_the_dataset(shared_partnet: Path, tmp_path: Path) -> None:
+    path = tmp_path / "t.yaml"
+    path.write_text(
+        f"task: t\ngoal: {{kind: holding}}\nassets: {{fridges: {{root: '{shared_partnet}', "
+        "models: [MiniFridge/10797, MiniFridge/11231]}}\n"
+    )
+    spec = sample_spec(load_task(path), 3)
+    fridge = next(o for o in spec.objects if o.kind == "fridge")
+    assert fridge.model.key.startswith("MiniFridge/")
