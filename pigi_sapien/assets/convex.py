@@ -118,14 +118,8 @@ def simulation_urdf(model: PartNetModel, hollow_links: tuple[str, ...]) -> Path:
     urdf_path = out_dir / "simulation.urdf"
     if urdf_path.is_file():
         return urdf_path
-    tmp = (
-        Path(tempfile.mkdtemp(dir=out_dir.parent if out_dir.parent.exists() else None, prefix=".tmp-"))
-        if out_dir.parent.exists()
-        else None
-    )
-    if tmp is None:
-        out_dir.parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(dir=out_dir.parent, prefix=".tmp-"))
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=out_dir.parent, prefix=".tmp-"))
     lines = ['<?xml version="1.0" ?>', f"<robot name={quoteattr(model.urdf.name)}>"]
     for link in model.urdf.links:
         lines.append(f"<link name={quoteattr(link.name)}>")
