@@ -4,6 +4,7 @@ Everything is derived from meshes and joint axes (not from per-dataset conventio
 root joint rotates the whole model), and expressed in the model's root frame, already scaled to metres.
 """
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -221,9 +222,7 @@ def _doors(
     # Name doors in order along the front, so door1 is the leftmost seen from outside.
     lateral = np.cross(np.array([0.0, 0.0, 1.0]), front)
     order = sorted(doors, key=lambda d: (-float(np.dot(d.handle, lateral)), -d.handle[2]))
-    named = [
-        Door(f"door{i + 1}", *(getattr(d, f) for f in list(Door.__dataclass_fields__)[1:])) for i, d in enumerate(order)
-    ]
+    named = [dataclasses.replace(d, name=f"door{i + 1}") for i, d in enumerate(order)]
     return named, front
 
 

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from pigi_sapien.assets.catalog import CatalogEntry, entry_geometry, resolve_root, select
+from pigi_sapien.assets.catalog import CatalogEntry, entry_geometry, find_entry, resolve_root, select
 from pigi_sapien.assets.geometry import ModelGeometry
 from pigi_sapien.config.task import ModelPool, TaskConfig
 from pigi_sapien.errors import SceneError
@@ -184,7 +184,7 @@ class _Sampler:
                 continue
             if g.target == "other_fridge" and o.name == here:
                 continue
-            for space in entry_geometry_of(self.config, o).spaces:
+            for space in object_geometry(o).spaces:
                 name = f"{o.name}:{space.name}"
                 if name != obj.support and (g.target != "same_fridge" or o.name == here):
                     spaces.append(name)
@@ -219,9 +219,8 @@ def _free_rects(lo: np.ndarray, hi: np.ndarray, blocked: list[Rect]) -> list[Rec
     return [(a, b) for a, b in rects if np.all(b - a > 0.1)]
 
 
-def entry_geometry_of(config: TaskConfig, obj: ObjectSpec) -> ModelGeometry:
-    from pigi_sapien.assets.catalog import find_entry
-
+def object_geometry(obj: ObjectSpec) -> ModelGeometry:
+    """The derived geometry of the model an object spec names."""
     return entry_geometry(find_entry(resolve_root(obj.model.root), obj.model.key))
 
 
