@@ -18,7 +18,7 @@ import numpy as np
 import trimesh
 
 from pigi_sapien.assets.partnet import PartNetModel
-from pigi_sapien.assets.urdf import Geometry, Origin
+from pigi_sapien.assets.urdf import Geometry, Origin, joint_xml
 from pigi_sapien.paths import cache_dir
 
 METHOD_VERSION = "voxbox-v2"
@@ -133,17 +133,7 @@ def simulation_urdf(model: PartNetModel, hollow_links: tuple[str, ...]) -> Path:
                 lines += _geometry_xml("collision", Geometry("mesh", name), name, Origin())
         lines.append("</link>")
     for joint in model.urdf.joints:
-        xyz, rpy = " ".join(map(str, joint.origin.xyz)), " ".join(map(str, joint.origin.rpy))
-        lines += [
-            f"<joint name={quoteattr(joint.name)} type={quoteattr(joint.type)}>",
-            f'<origin xyz="{xyz}" rpy="{rpy}"/>',
-            f'<axis xyz="{" ".join(map(str, joint.axis))}"/>',
-            f"<parent link={quoteattr(joint.parent)}/>",
-            f"<child link={quoteattr(joint.child)}/>",
-        ]
-        if joint.type in ("revolute", "prismatic"):
-            lines.append(f'<limit lower="{joint.lower}" upper="{joint.upper}" effort="100" velocity="3"/>')
-        lines.append("</joint>")
+        lines += joint_xml(joint, indent="")
     lines.append("</robot>")
     (tmp / "simulation.urdf").write_text("\n".join(lines) + "\n")
     try:

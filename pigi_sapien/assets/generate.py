@@ -14,7 +14,8 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from pigi_sapien.assets.writer import Color, JointSpec, LinkSpec, ModelSpec, Part, box, write_model
+from pigi_sapien.assets.urdf import Joint, Origin
+from pigi_sapien.assets.writer import Color, LinkSpec, ModelSpec, Part, box, write_model
 
 WALL = 0.018
 DOOR = 0.022
@@ -106,7 +107,7 @@ def fridge_spec(name: str, p: FridgeParams) -> ModelSpec:
         [Part(f"{n}-{i}", box(lo, hi), color) for i, (n, lo, hi) in enumerate(walls)],
         ("heavy", "refrigerator_body"),
     )
-    links, joints = [body], [JointSpec("joint_0", "fixed", "base", "link_0")]
+    links, joints = [body], [Joint("joint_0", "fixed", "base", "link_0")]
     gap = 0.002
     for k, ((ya, yb), (za, zb), hinge) in enumerate(doors, start=1):
         hinge_y = yb if hinge == "left" else ya
@@ -120,7 +121,7 @@ def fridge_spec(name: str, p: FridgeParams) -> ModelSpec:
         axis = (0.0, 0.0, 1.0) if free_y < hinge_y else (0.0, 0.0, -1.0)
         links.append(LinkSpec(f"link_{k}", [panel, handle], ("hinge", "door")))
         joints.append(
-            JointSpec(f"joint_{k}", "revolute", "link_0", f"link_{k}", (x1, hinge_y, 0.0), axis, (0.0, p.open_limit))
+            Joint(f"joint_{k}", "revolute", "link_0", f"link_{k}", Origin((x1, hinge_y, 0.0)), axis, 0.0, p.open_limit)
         )
     return ModelSpec(name, "Refrigerator", links, joints, {"layout": p.layout, "color": p.color})
 
@@ -168,7 +169,7 @@ def _food_mesh(p: FoodParams) -> trimesh.Trimesh:
 def food_spec(p: FoodParams) -> ModelSpec:
     color = p.color if isinstance(p.color, tuple) else COLORS[p.color]
     link = LinkSpec("link_0", [Part("body-0", _food_mesh(p), color)], ("free", p.name))
-    return ModelSpec(p.name, "Food", [link], [JointSpec("joint_0", "fixed", "base", "link_0")], {"name": p.name})
+    return ModelSpec(p.name, "Food", [link], [Joint("joint_0", "fixed", "base", "link_0")], {"name": p.name})
 
 
 TABLE_COLORS: list[Color] = [
@@ -195,9 +196,7 @@ def table_spec(name: str, index: int) -> ModelSpec:
             Part(f"leg-{i}", box((cx - leg / 2, cy - leg / 2, 0.0), (cx + leg / 2, cy + leg / 2, height - top)), color)
         )
     link = LinkSpec("link_0", parts, ("static", "table"))
-    return ModelSpec(
-        name, "Table", [link], [JointSpec("joint_0", "fixed", "base", "link_0")], {"height": round(height, 4)}
-    )
+    return ModelSpec(name, "Table", [link], [Joint("joint_0", "fixed", "base", "link_0")], {"height": round(height, 4)})
 
 
 def stapler_spec(name: str, index: int) -> ModelSpec:
@@ -216,8 +215,10 @@ def stapler_spec(name: str, index: int) -> ModelSpec:
         ("hinge", "lid"),
     )
     joints = [
-        JointSpec("joint_0", "fixed", "base", "link_0"),
-        JointSpec("joint_1", "revolute", "link_0", "link_1", (-length / 2 + 0.005, 0.0, 0.016), (0, -1, 0), (0.0, 0.6)),
+        Joint("joint_0", "fixed", "base", "link_0"),
+        Joint(
+            "joint_1", "revolute", "link_0", "link_1", Origin((-length / 2 + 0.005, 0.0, 0.016)), (0, -1, 0), 0.0, 0.6
+        ),
     ]
     return ModelSpec(name, "Stapler", [base, lid], joints)
 

@@ -7,6 +7,7 @@ import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
+from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
@@ -136,6 +137,29 @@ def joint_motion(joint: Joint, q: float) -> np.ndarray:
     if joint.type == "prismatic":
         return homogeneous(np.eye(3), axis / np.linalg.norm(axis) * q)
     return np.eye(4)
+
+
+def _num(value: float) -> str:
+    return f"{float(value):.12g}"
+
+
+def joint_xml(joint: Joint, indent: str = "\t") -> list[str]:
+    """A `<joint>` element as URDF lines (the writer's counterpart of `parse_urdf`)."""
+    i1, i2 = indent, indent * 2
+    origin = f'xyz="{" ".join(map(_num, joint.origin.xyz))}"'
+    if any(joint.origin.rpy):
+        origin += f' rpy="{" ".join(map(_num, joint.origin.rpy))}"'
+    lines = [
+        f"{i1}<joint name={quoteattr(joint.name)} type={quoteattr(joint.type)}>",
+        f"{i2}<origin {origin}/>",
+        f'{i2}<axis xyz="{" ".join(map(_num, joint.axis))}"/>',
+        f"{i2}<child link={quoteattr(joint.child)}/>",
+        f"{i2}<parent link={quoteattr(joint.parent)}/>",
+    ]
+    if joint.type in ("revolute", "prismatic"):
+        lines.append(f'{i2}<limit lower="{_num(joint.lower)}" upper="{_num(joint.upper)}"/>')
+    lines.append(f"{i1}</joint>")
+    return lines
 
 
 def _floats(text: str | None, n: int, what: str, path: Path) -> tuple[float, ...]:

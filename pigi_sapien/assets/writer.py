@@ -9,6 +9,8 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 import trimesh
 
+from pigi_sapien.assets.urdf import Joint, joint_xml
+
 Color = tuple[float, float, float]
 
 
@@ -29,22 +31,11 @@ class LinkSpec:
 
 
 @dataclass
-class JointSpec:
-    name: str
-    type: str
-    parent: str
-    child: str
-    xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    axis: tuple[float, float, float] = (0.0, 0.0, 1.0)
-    limits: tuple[float, float] = (0.0, 0.0)
-
-
-@dataclass
 class ModelSpec:
     name: str
     category: str
     links: list[LinkSpec]
-    joints: list[JointSpec]
+    joints: list[Joint]
     meta: dict[str, object] = field(default_factory=dict)
 
 
@@ -86,16 +77,7 @@ def write_model(spec: ModelSpec, directory: Path) -> None:
                 ]
         urdf.append("\t</link>")
     for joint in spec.joints:
-        urdf += [
-            f"\t<joint name={quoteattr(joint.name)} type={quoteattr(joint.type)}>",
-            f'\t\t<origin xyz="{_fmt(joint.xyz)}"/>',
-            f'\t\t<axis xyz="{_fmt(joint.axis)}"/>',
-            f"\t\t<child link={quoteattr(joint.child)}/>",
-            f"\t\t<parent link={quoteattr(joint.parent)}/>",
-        ]
-        if joint.type in ("revolute", "prismatic"):
-            urdf.append(f'\t\t<limit lower="{joint.limits[0]:.6g}" upper="{joint.limits[1]:.6g}"/>')
-        urdf.append("\t</joint>")
+        urdf += joint_xml(joint)
     urdf.append("</robot>")
     (directory / "mobility.urdf").write_text("\n".join(urdf) + "\n")
     meta = {

@@ -17,7 +17,7 @@
 	</link>
 	<joint name="joint_0" type="fixed">
 		<origin xyz="0 0 0"/>
-		<axis xyz="0 0 1"/>
+		<axis xyz="1 0 0"/>
 		<child link="link_0"/>
 		<parent link="base"/>
 	</joint>

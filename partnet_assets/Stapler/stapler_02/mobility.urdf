@@ -31,12 +31,12 @@
 	</link>
 	<joint name="joint_0" type="fixed">
 		<origin xyz="0 0 0"/>
-		<axis xyz="0 0 1"/>
+		<axis xyz="1 0 0"/>
 		<child link="link_0"/>
 		<parent link="base"/>
 	</joint>
 	<joint name="joint_1" type="revolute">
-		<origin xyz="-0.0705917 0 0.016"/>
+		<origin xyz="-0.0705917450624 0 0.016"/>
 		<axis xyz="0 -1 0"/>
 		<child link="link_1"/>
 		<parent link="link_0"/>
