@@ -29,6 +29,32 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     return _cmd_render(args)
 
 
+def _cmd_skeletons(args: argparse.Namespace) -> int:
+    from pigi_sapien.config.task import load_task
+    from pigi_sapien.domain.extract import problem_from_spec
+    from pigi_sapien.domain.pddl import to_pddl_domain, to_pddl_problem
+    from pigi_sapien.planning.forbid_search import ForbidSearch
+    from pigi_sapien.world.sampler import sample_spec
+
+    if args.k < 1:
+        raise PigiError("-k must be at least 1")
+    problem = problem_from_spec(sample_spec(load_task(Path(args.task)), args.seed))
+    if args.pddl:
+        out = Path(args.pddl)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "domain.pddl").write_text(to_pddl_domain())
+        (out / "problem.pddl").write_text(to_pddl_problem(problem))
+    search = ForbidSearch(problem, max_length=args.max_length)
+    skeletons = search.next_batch(args.k)
+    print(f"problem {problem.name}: goal {' & '.join(str(g) for g in problem.goal)}")
+    for i, skeleton in enumerate(skeletons, 1):
+        text = skeleton.compact if args.compact else str(skeleton)
+        print(f"{i:4d}  [{len(skeleton):2d}]  {text}")
+    if len(skeletons) < args.k:
+        print(f"no more skeletons up to length {search.exhausted_up_to} (max length {args.max_length})")
+    return 0
+
+
 def _cmd_prepare(args: argparse.Namespace) -> int:
     from pigi_sapien.robot.fetch import fetch_files
 
@@ -67,6 +93,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", default=None)
     p.set_defaults(func=_cmd_demo)
+
+    p = sub.add_parser("skeletons", help="print distinct plan skeletons (FORBID-SEARCH) for a sampled problem")
+    p.add_argument("task", help="task YAML")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("-k", type=int, default=20, help="how many skeletons")
+    p.add_argument("--max-length", type=int, default=30, help="longest plan, in actions (moves included)")
+    p.add_argument("--compact", action="store_true", help="drop continuous parameters")
+    p.add_argument("--pddl", default=None, help="also write domain.pddl and problem.pddl into this folder")
+    p.set_defaults(func=_cmd_skeletons)
 
     p = sub.add_parser("prepare", help="build Fetch's derived planning files (cached)")
     p.set_defaults(func=_cmd_prepare)

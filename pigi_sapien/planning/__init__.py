@@ -1,0 +1,1 @@
+"""Planning: FORBID-SEARCH for distinct skeletons and (later) BATCH-SORTED-TAMP with its scorers."""
