@@ -1,0 +1,1 @@
+"""Motion: SAMPLE-PLAN's samplers, IK, collision checking, motion planning and time parameterisation."""

@@ -1,0 +1,155 @@
+"""Fetch's planning model (mplib) kept in sync with a SAPIEN scene, with every body a named obstacle.
+
+Each collision shape of every scene object becomes an FCL object named `<object>/<i>`, so a collision
+can be reported as "collision with fridge1:door1". Doors are synced at their current angles; a held
+object is removed from the obstacles and attached to the gripper.
+"""
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import mplib
+import numpy as np
+import sapien
+from mplib.pymp.collision_detection import fcl
+
+from pigi_sapien.robot.fetch import END_EFFECTOR, fetch_files
+from pigi_sapien.world.builder import BuiltScene
+
+
+@lru_cache(maxsize=1)
+def _planner() -> mplib.Planner:
+    """One planner per process: building it parses the robot (about 3 s)."""
+    files = fetch_files()
+    return mplib.Planner(urdf=str(files.planning_urdf), srdf=str(files.srdf), move_group=END_EFFECTOR)
+
+
+def _geometries(entity: sapien.Entity) -> list[tuple[fcl.CollisionGeometry, sapien.Pose]]:
+    out: list[tuple[fcl.CollisionGeometry, sapien.Pose]] = []
+    for component in entity.components:
+        if not isinstance(component, sapien.physx.PhysxRigidBaseComponent):
+            continue
+        for shape in component.get_collision_shapes():
+            pose = entity.pose * shape.get_local_pose()
+            if isinstance(shape, sapien.physx.PhysxCollisionShapeConvexMesh):
+                vertices = (np.asarray(shape.get_vertices()) * np.asarray(shape.get_scale())).astype(np.float64)
+                faces = np.asarray(shape.get_triangles()).astype(np.int32)
+                out.append((fcl.Convex(vertices, faces), pose))
+            elif isinstance(shape, sapien.physx.PhysxCollisionShapeBox):
+                out.append((fcl.Box(2 * np.asarray(shape.get_half_size(), dtype=np.float64)), pose))
+    return out
+
+
+@dataclass(frozen=True)
+class Collision:
+    robot_link: str
+    obstacle: str  # scene object name ("fridge1:door1"), "self", or "held:<food>"
+
+
+class CollisionWorld:
+    def __init__(self, built: BuiltScene) -> None:
+        self.built = built
+        self.planner = _planner()
+        self.world = self.planner.planning_world
+        for name in list(self.world.get_normal_object_names()):
+            self.world.remove_normal_object(name)
+        self.world.remove_attach()
+        self.world.set_use_attach(False)
+        self.joint_names: list[str] = list(self.planner.user_joint_names)
+        sapien_names = [j.name for j in built.robot.active_joints]
+        self._to_mplib = np.array([sapien_names.index(n) for n in self.joint_names])
+        self._shape_names: dict[str, list[str]] = {}
+        self.held: str | None = None
+        self.sync()
+
+    # --- joint orders ---------------------------------------------------------------------------------
+    def from_sapien(self, q: np.ndarray) -> np.ndarray:
+        return np.asarray(q)[self._to_mplib]
+
+    def to_sapien(self, q: np.ndarray) -> np.ndarray:
+        out = np.zeros(len(q))
+        out[self._to_mplib] = q
+        return out
+
+    def index(self, joint: str) -> int:
+        return self.joint_names.index(joint)
+
+    # --- obstacles ------------------------------------------------------------------------------------
+    def sync(self, names: list[str] | None = None) -> None:
+        """Copy the current poses (and door angles) of some or all scene objects into the planner."""
+        for name in names if names is not None else list(self.built.segments):
+            for old in self._shape_names.pop(name, []):
+                self.world.remove_normal_object(old)
+            if name == self.held:
+                continue
+            shapes: list[str] = []
+            for entity in self.built.segments[name]:
+                for geometry, pose in _geometries(entity):
+                    shape_name = f"{name}/{len(shapes)}"
+                    self.world.set_normal_object(shape_name, fcl.CollisionObject(geometry, pose.p, pose.q))
+                    shapes.append(shape_name)
+            self._shape_names[name] = shapes
+
+    def sync_object(self, name: str) -> None:
+        """Re-sync an object and, for a fridge part, every segment of that fridge."""
+        base = name.split(":")[0]
+        self.sync([n for n in self.built.segments if n.split(":")[0] == base])
+
+    def attach(self, food: str, grasp_in_object: sapien.Pose) -> None:
+        """Hold `food`: it leaves the obstacles and moves with the gripper as a box of its size."""
+        self.held = food
+        self.sync([food])
+        points = np.concatenate([_local_points(e) for e in self.built.segments[food]])
+        lo, hi = points.min(axis=0), points.max(axis=0)
+        centre = sapien.Pose((lo + hi) / 2)
+        pose_in_gripper = grasp_in_object.inv() * centre
+        self.world.update_attached_box(
+            list(hi - lo), list(pose_in_gripper.p) + list(pose_in_gripper.q), self.planner.move_group_link_id
+        )
+        self.world.set_use_attach(True)
+
+    def detach(self) -> None:
+        food, self.held = self.held, None
+        self.world.remove_attach()
+        self.world.set_use_attach(False)
+        if food is not None:
+            self.sync([food])
+
+    # --- checks ---------------------------------------------------------------------------------------
+    def collisions(self, q: np.ndarray, ignore: tuple[str, ...] = ()) -> list[Collision]:
+        """Every contact of the robot at configuration q (mplib order), grouped by scene object."""
+        self.world.set_qpos_all(np.asarray(q, dtype=np.float64)[self.planner.move_group_joint_indices])
+        self.planner.robot.set_qpos(np.asarray(q, dtype=np.float64), True)
+        found: dict[tuple[str, str], Collision] = {}
+        for result in self.world.collide_full():
+            if result.collision_type == "self":
+                key = (result.link_name1, "self")
+            else:
+                other = result.object_name2 or result.link_name2
+                obstacle = other.split("/")[0] if other else "unknown"
+                if result.link_name1 == "attached" or result.link_name2 == "attached":
+                    obstacle = f"held:{self.held}>{obstacle}"
+                key = (result.link_name1, obstacle)
+            if not any(key[1].startswith(i) for i in ignore):
+                found[key] = Collision(*key)
+        return list(found.values())
+
+    def end_effector_pose(self, q: np.ndarray) -> sapien.Pose:
+        model = self.planner.pinocchio_model
+        model.compute_forward_kinematics(np.asarray(q, dtype=np.float64))
+        pose = model.get_link_pose(self.planner.move_group_link_id)
+        return sapien.Pose(pose[:3], pose[3:])
+
+
+def _local_points(entity: sapien.Entity) -> np.ndarray:
+    """Collision vertices of an entity in its own frame."""
+    points = []
+    for component in entity.components:
+        if not isinstance(component, sapien.physx.PhysxRigidBaseComponent):
+            continue
+        for shape in component.get_collision_shapes():
+            local = shape.get_local_pose().to_transformation_matrix()
+            if isinstance(shape, sapien.physx.PhysxCollisionShapeConvexMesh):
+                v = np.asarray(shape.get_vertices()) * np.asarray(shape.get_scale())
+                points.append(v @ local[:3, :3].T + local[:3, 3])
+    return np.concatenate(points) if points else np.zeros((1, 3))

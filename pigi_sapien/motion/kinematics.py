@@ -1,0 +1,84 @@
+"""Inverse kinematics for Fetch with failure reasons: unreachable, or reachable but in collision (with what)."""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import sapien
+
+from pigi_sapien.motion.collision_world import Collision, CollisionWorld
+from pigi_sapien.robot.fetch import ARM_JOINTS
+
+POSITION_TOLERANCE = 0.005  # metres
+ANGLE_TOLERANCE = 0.03  # radians
+
+
+@dataclass
+class IKResult:
+    q: np.ndarray | None  # mplib joint order
+    reason: str  # "ok", "unreachable" or "collision"
+    collisions: list[Collision] = field(default_factory=list)
+    error: float = float("inf")
+
+    @property
+    def ok(self) -> bool:
+        return self.q is not None
+
+    def describe(self) -> str:
+        if self.reason == "collision":
+            names = sorted({c.obstacle for c in self.collisions})
+            return f"collision with {', '.join(names)}"
+        if self.reason == "unreachable":
+            return f"no IK (closest {self.error * 100:.1f} cm away)"
+        return "ok"
+
+
+def _pose_error(a: sapien.Pose, b: sapien.Pose) -> tuple[float, float]:
+    position = float(np.linalg.norm(np.asarray(a.p) - np.asarray(b.p)))
+    dot = abs(float(np.dot(a.q, b.q)))
+    return position, 2 * float(np.arccos(min(1.0, dot)))
+
+
+def solve_ik(
+    world: CollisionWorld,
+    target: sapien.Pose,
+    seed: np.ndarray,
+    rng: np.random.Generator,
+    free_joints: tuple[str, ...] = ("torso_lift_joint", *ARM_JOINTS),
+    tries: int = 10,
+    ignore: tuple[str, ...] = (),
+) -> IKResult:
+    """A collision-free configuration putting the gripper at `target`, moving only `free_joints`.
+
+    The seed is tried first, then the arm reaching straight ahead, then random configurations of the
+    free joints. Collisions with objects
+    whose names start with one of `ignore` (e.g. the food being grasped) do not count.
+    """
+    planner = world.planner
+    limits = planner.joint_limits
+    lo = np.clip(limits[:, 0], -np.pi, np.pi).astype(np.float64)
+    hi = np.clip(limits[:, 1], -np.pi, np.pi).astype(np.float64)
+    free = np.array([n in free_joints for n in world.joint_names])
+    lo[~free] = seed[~free]
+    hi[~free] = seed[~free]
+    goal = np.concatenate([target.p, target.q]).astype(np.float64)
+    best = IKResult(None, "unreachable")
+    for attempt in range(tries):
+        init = np.asarray(seed, dtype=np.float64).copy()
+        if attempt == 1:
+            for joint in ARM_JOINTS:
+                init[world.index(joint)] = 0.0  # reaching forward: keeps elbow and wrist above the target
+        elif attempt > 1:
+            arm = np.array([n in ARM_JOINTS for n in world.joint_names]) & free
+            init[arm] = rng.uniform(lo[arm], hi[arm])
+        q, _, _ = planner.pinocchio_model.compute_IK_CLIK_JL(planner.move_group_link_id, goal, init, lo, hi)
+        position, angle = _pose_error(world.end_effector_pose(q), target)
+        if position > POSITION_TOLERANCE or angle > ANGLE_TOLERANCE:
+            if best.reason == "unreachable":
+                best.error = min(best.error, position)
+            continue
+        collisions = world.collisions(q, ignore)
+        if not collisions:
+            return IKResult(q, "ok", error=position)
+        if best.reason == "unreachable" or len(collisions) < len(best.collisions):
+            best = IKResult(None, "collision", collisions, position)
+    return best

@@ -1,0 +1,62 @@
+"""Where things are, and samplers for base configurations near a target."""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from pigi_sapien.world.builder import BuiltScene
+from pigi_sapien.world.crops import entity_points
+from pigi_sapien.world.sampler import object_geometry
+
+
+def object_box(built: BuiltScene, name: str) -> tuple[np.ndarray, np.ndarray]:
+    """World-frame bounding box of an object's collision shapes, as it is now."""
+    points = np.concatenate([entity_points(e) for e in built.segments[name]])
+    return points.min(axis=0), points.max(axis=0)
+
+
+def fridge_front_yaw(built: BuiltScene, fridge: str) -> float:
+    """World yaw of the direction a fridge's doors face."""
+    obj = built.spec.object(fridge)
+    front = object_geometry(obj).front
+    assert front is not None
+    return obj.pose.yaw + math.atan2(front[1], front[0])
+
+
+def approach_yaw(built: BuiltScene, region: str, target: np.ndarray, base_xy: np.ndarray) -> float:
+    """Yaw to approach a target: into a fridge through its front, else from where the robot stands."""
+    if ":" in region:
+        return fridge_front_yaw(built, region.split(":")[0]) + math.pi
+    d = target[:2] - base_xy
+    return math.atan2(d[1], d[0])
+
+
+@dataclass(frozen=True)
+class BaseSample:
+    x: float
+    y: float
+    yaw: float
+    torso: float
+
+
+SHOULDER_HEIGHT = 0.726  # shoulder_pan_link above the base at torso 0
+TORSO_RANGE = (0.0, 0.386)
+
+
+def sample_base(
+    target: np.ndarray, yaw: float, rng: np.random.Generator, near: float = 0.55, far: float = 0.9
+) -> BaseSample:
+    """A base pose behind `target` along the approach yaw, facing it, with the shoulder at or above it.
+
+    Fetch's shoulder is ~0.03 m ahead of the base centre and its arm ~1 m long; the gripper works
+    best with the target 0.55-0.9 m ahead and the shoulder up to 0.25 m above it.
+    """
+    distance = float(rng.uniform(near, far))
+    lateral = float(rng.uniform(-0.15, 0.15))
+    c, s = math.cos(yaw), math.sin(yaw)
+    x = target[0] - c * distance - s * lateral
+    y = target[1] - s * distance + c * lateral
+    heading = math.atan2(target[1] - y, target[0] - x) + float(rng.uniform(-0.25, 0.25))
+    torso = float(np.clip(target[2] + rng.uniform(0.0, 0.25) - SHOULDER_HEIGHT, *TORSO_RANGE))
+    return BaseSample(x, y, heading, torso)
