@@ -1,8 +1,11 @@
 """Fetch's planning model (mplib) kept in sync with a SAPIEN scene, with every body a named obstacle.
 
 Each collision shape of every scene object becomes an FCL object named `<object>/<i>`, so a collision
-can be reported as "collision with fridge1:door1". Doors are synced at their current angles; a held
-object is removed from the obstacles and attached to the gripper.
+can be reported as "collision with fridge1:door1". Doors are synced at their current angles.
+
+A held object leaves the obstacles and is checked here, shape by shape with FCL, at the pose forward
+kinematics gives it: mplib 0.1.1 checks its own "attached tool" only against point clouds, never
+against named objects (PlanningWorld::collideWithOthers), so it cannot be used for this.
 """
 
 from dataclasses import dataclass
@@ -53,13 +56,13 @@ class CollisionWorld:
         self.world = self.planner.planning_world
         for name in list(self.world.get_normal_object_names()):
             self.world.remove_normal_object(name)
-        self.world.remove_attach()
-        self.world.set_use_attach(False)
         self.joint_names: list[str] = list(self.planner.user_joint_names)
         sapien_names = [j.name for j in built.robot.active_joints]
         self._to_mplib = np.array([sapien_names.index(n) for n in self.joint_names])
         self._shape_names: dict[str, list[str]] = {}
+        self._objects: dict[str, list[fcl.CollisionObject]] = {}
         self.held: str | None = None
+        self._held_shapes: list[tuple[fcl.CollisionObject, np.ndarray]] = []  # object, pose in gripper (4x4)
         self.sync()
 
     # --- joint orders ---------------------------------------------------------------------------------
@@ -80,15 +83,20 @@ class CollisionWorld:
         for name in names if names is not None else list(self.built.segments):
             for old in self._shape_names.pop(name, []):
                 self.world.remove_normal_object(old)
+            self._objects.pop(name, None)
             if name == self.held:
                 continue
             shapes: list[str] = []
+            objects: list[fcl.CollisionObject] = []
             for entity in self.built.segments[name]:
                 for geometry, pose in _geometries(entity):
                     shape_name = f"{name}/{len(shapes)}"
-                    self.world.set_normal_object(shape_name, fcl.CollisionObject(geometry, pose.p, pose.q))
+                    obj = fcl.CollisionObject(geometry, pose.p, pose.q)
+                    self.world.set_normal_object(shape_name, obj)
                     shapes.append(shape_name)
+                    objects.append(obj)
             self._shape_names[name] = shapes
+            self._objects[name] = objects
 
     def sync_object(self, name: str) -> None:
         """Re-sync an object and, for a fridge part, every segment of that fridge."""
@@ -96,28 +104,29 @@ class CollisionWorld:
         self.sync([n for n in self.built.segments if n.split(":")[0] == base])
 
     def attach(self, food: str, grasp_in_object: sapien.Pose) -> None:
-        """Hold `food`: it leaves the obstacles and moves with the gripper as a box of its size."""
+        """Hold `food`: it leaves the obstacles and moves with the gripper (`grasp_in_object` fixed)."""
         self.held = food
         self.sync([food])
-        points = np.concatenate([_local_points(e) for e in self.built.segments[food]])
-        lo, hi = points.min(axis=0), points.max(axis=0)
-        centre = sapien.Pose((lo + hi) / 2)
-        pose_in_gripper = grasp_in_object.inv() * centre
-        self.world.update_attached_box(
-            list(hi - lo), list(pose_in_gripper.p) + list(pose_in_gripper.q), self.planner.move_group_link_id
-        )
-        self.world.set_use_attach(True)
+        gripper_in_world = self.built.actors[food].pose * grasp_in_object
+        world_to_gripper = gripper_in_world.inv()
+        self._held_shapes = [
+            (fcl.CollisionObject(geometry, pose.p, pose.q), (world_to_gripper * pose).to_transformation_matrix())
+            for entity in self.built.segments[food]
+            for geometry, pose in _geometries(entity)
+        ]
 
     def detach(self) -> None:
         food, self.held = self.held, None
-        self.world.remove_attach()
-        self.world.set_use_attach(False)
+        self._held_shapes = []
         if food is not None:
             self.sync([food])
 
     # --- checks ---------------------------------------------------------------------------------------
-    def collisions(self, q: np.ndarray, ignore: tuple[str, ...] = ()) -> list[Collision]:
-        """Every contact of the robot at configuration q (mplib order), grouped by scene object."""
+    def collisions(self, q: np.ndarray, ignore: tuple[str, ...] = (), ignore_held: bool = False) -> list[Collision]:
+        """Every contact of the robot (and what it holds) at q (mplib order), grouped by scene object.
+
+        Obstacles whose names start with an entry of `ignore` do not count; with `ignore_held`, contacts
+        of the held object do not count either (it may touch its support while being lifted)."""
         self.world.set_qpos_all(np.asarray(q, dtype=np.float64)[self.planner.move_group_joint_indices])
         self.planner.robot.set_qpos(np.asarray(q, dtype=np.float64), True)
         found: dict[tuple[str, str], Collision] = {}
@@ -126,13 +135,26 @@ class CollisionWorld:
                 key = (result.link_name1, "self")
             else:
                 other = result.object_name2 or result.link_name2
-                obstacle = other.split("/")[0] if other else "unknown"
-                if result.link_name1 == "attached" or result.link_name2 == "attached":
-                    obstacle = f"held:{self.held}>{obstacle}"
-                key = (result.link_name1, obstacle)
+                key = (result.link_name1, other.split("/")[0] if other else "unknown")
             if not any(key[1].startswith(i) for i in ignore):
                 found[key] = Collision(*key)
+        if self.held is not None and not ignore_held:
+            for collision in self._held_collisions(q):
+                if not any(collision.obstacle.startswith(i) for i in ignore):
+                    found[(collision.robot_link, collision.obstacle)] = collision
         return list(found.values())
+
+    def _held_collisions(self, q: np.ndarray) -> list[Collision]:
+        gripper = self.end_effector_pose(q).to_transformation_matrix()
+        request = fcl.CollisionRequest()
+        hits: list[Collision] = []
+        for obj, in_gripper in self._held_shapes:
+            m = gripper @ in_gripper
+            obj.set_transformation(np.asarray([*m[:3, 3], *sapien.Pose(m).q], dtype=np.float64))
+        for name, objects in self._objects.items():
+            if any(fcl.collide(h, o, request).is_collision() for h, _ in self._held_shapes for o in objects):
+                hits.append(Collision(f"held:{self.held}", name))
+        return hits
 
     def end_effector_pose(self, q: np.ndarray) -> sapien.Pose:
         model = self.planner.pinocchio_model

@@ -46,6 +46,7 @@ def solve_ik(
     free_joints: tuple[str, ...] = ("torso_lift_joint", *ARM_JOINTS),
     tries: int = 10,
     ignore: tuple[str, ...] = (),
+    ignore_held: bool = False,
 ) -> IKResult:
     """A collision-free configuration putting the gripper at `target`, moving only `free_joints`.
 
@@ -76,7 +77,7 @@ def solve_ik(
             if best.reason == "unreachable":
                 best.error = min(best.error, position)
             continue
-        collisions = world.collisions(q, ignore)
+        collisions = world.collisions(q, ignore, ignore_held)
         if not collisions:
             return IKResult(q, "ok", error=position)
         if best.reason == "unreachable" or len(collisions) < len(best.collisions):

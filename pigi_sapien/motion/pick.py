@@ -1,4 +1,5 @@
-"""Binding a pick: base configuration, grasp, IK at grasp and pre-grasp, each checked for collisions."""
+"""Binding a pick: base configuration, grasp, IK at grasp and pre-grasp, each checked for collisions;
+then the move there, the approach, the lift and the retreat with the food attached."""
 
 from dataclasses import dataclass
 
@@ -6,8 +7,11 @@ import numpy as np
 import sapien
 
 from pigi_sapien.motion.collision_world import CollisionWorld
+from pigi_sapien.motion.context import Context, Held
 from pigi_sapien.motion.grasps import offset, side_grasps, top_grasps
 from pigi_sapien.motion.kinematics import IKResult, solve_ik
+from pigi_sapien.motion.paths import plan_path, straight_path
+from pigi_sapien.motion.results import Binding, Failure, Segment
 from pigi_sapien.motion.samplers import approach_yaw, object_box, sample_base
 from pigi_sapien.robot.fetch import BASE_JOINTS
 from pigi_sapien.world.builder import BuiltScene
@@ -21,24 +25,6 @@ class GraspPlan:
     grasp_q: np.ndarray  # arm at the grasp
     grasp_world: sapien.Pose
     grasp_in_object: sapien.Pose
-
-
-@dataclass
-class Failure:
-    reason: str  # "no IK", "collision with <object>", "no motion plan", "unstable placement", "budget"
-    counts: dict[str, int]  # how often each obstacle (or "no IK") stopped a sample
-
-    @staticmethod
-    def summarise(results: list[IKResult]) -> "Failure":
-        """The most common cause: the obstacle hit by most samples, else unreachability."""
-        counts: dict[str, int] = {}
-        for r in results:
-            for key in sorted({c.obstacle for c in r.collisions}) if r.reason == "collision" else ["no IK"]:
-                counts[key] = counts.get(key, 0) + 1
-        collided = {k: v for k, v in counts.items() if k != "no IK"}
-        if collided:
-            return Failure(f"collision with {max(collided, key=lambda k: collided[k])}", counts)
-        return Failure("no IK" if counts else "no samples", counts)
 
 
 def plan_grasp(
@@ -82,3 +68,73 @@ def plan_grasp(
             assert pre.q is not None
             return GraspPlan(pre.q, at_grasp.q, grasp, food_pose.inv() * grasp)
     return Failure.summarise(failures)
+
+
+LIFT = 0.025  # metres the food is raised before the retreat
+
+
+def _pose_list(pose: sapien.Pose) -> list[float]:
+    return [float(v) for v in (*pose.p, *pose.q)]
+
+
+def lifted(pose: sapien.Pose, dz: float = LIFT) -> sapien.Pose:
+    return sapien.Pose(np.asarray(pose.p) + np.array([0.0, 0.0, dz]), pose.q)
+
+
+def _lift_and_retreat(
+    ctx: Context, grasp: sapien.Pose, grasp_q: np.ndarray, food: str
+) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """Raise the held food a little (it may touch its support meanwhile), then back out along the approach."""
+    up = solve_ik(ctx.world, lifted(grasp), grasp_q, ctx.rng, tries=2, ignore_held=True)
+    if up.q is None:
+        return None
+    lift_path, _ = straight_path(ctx.world, grasp_q, up.q, ignore_held=True)
+    back = solve_ik(ctx.world, offset(lifted(grasp), PREGRASP), up.q, ctx.rng, tries=2)
+    if lift_path is None or back.q is None:
+        return None
+    retreat, _ = straight_path(ctx.world, up.q, back.q)
+    return (lift_path, retreat, back.q) if retreat is not None else None
+
+
+def bind_pick(ctx: Context, food: str, region: str, attempts: int = 3) -> Binding | Failure:
+    """Move to a base configuration, reach in, grasp, lift and back out with the food."""
+    causes: dict[str, int] = {}
+    last: Failure | None = None
+    for _ in range(attempts):
+        ctx.samples += 1
+        plan = plan_grasp(ctx.world, ctx.built, food, region, ctx.q, ctx.rng)
+        if isinstance(plan, Failure):
+            last = plan
+            continue
+        move = plan_path(ctx.world, ctx.q, plan.base_q)
+        if move is None:
+            causes["no motion plan"] = causes.get("no motion plan", 0) + 1
+            continue
+        approach, hits = straight_path(ctx.world, plan.base_q, plan.grasp_q, ignore=(food,))
+        if approach is None:
+            causes[f"collision with {hits[0].obstacle}"] = causes.get(f"collision with {hits[0].obstacle}", 0) + 1
+            continue
+        ctx.world.attach(food, plan.grasp_in_object)
+        out = _lift_and_retreat(ctx, plan.grasp_world, plan.grasp_q, food)
+        if out is None:
+            ctx.world.detach()
+            causes["no lift or retreat"] = causes.get("no lift or retreat", 0) + 1
+            continue
+        lift_path, retreat, back_q = out
+        ctx.held = Held(food, plan.grasp_in_object)
+        body = ctx.built.actors[food].find_component_by_type(sapien.physx.PhysxRigidDynamicComponent)
+        body.set_kinematic(True)  # carried: it follows the gripper, not gravity
+        ctx.q = back_q
+        ctx.set_robot(back_q)
+        return Binding(
+            {"q": [float(v) for v in plan.base_q], "g": _pose_list(plan.grasp_in_object)},
+            [
+                Segment("move", move),
+                Segment("approach", approach),
+                Segment("lift", lift_path, held=food),
+                Segment("retreat", retreat, held=food),
+            ],
+        )
+    if causes:
+        return Failure(max(causes, key=lambda k: causes[k]), causes)
+    return last or Failure("no samples")

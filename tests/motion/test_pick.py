@@ -7,7 +7,8 @@ import pytest
 
 from pigi_sapien.config.task import load_task
 from pigi_sapien.motion.collision_world import CollisionWorld
-from pigi_sapien.motion.pick import Failure, GraspPlan, plan_grasp
+from pigi_sapien.motion.pick import GraspPlan, plan_grasp
+from pigi_sapien.motion.results import Failure
 from pigi_sapien.world.realise import Realised, realise
 from pigi_sapien.world.sampler import object_geometry
 

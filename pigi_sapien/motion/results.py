@@ -1,0 +1,44 @@
+"""What binding an action yields: path segments for the solution, bound values, or a named failure."""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from pigi_sapien.motion.kinematics import IKResult
+
+
+@dataclass
+class Segment:
+    kind: str  # "move", "approach", "lift", "pull", "retreat"
+    path: np.ndarray  # (n, dof) configurations, mplib joint order
+    held: str | None = None  # food carried along this segment
+    door: tuple[str, str, float, float] | None = None  # (fridge, joint, from angle, to angle) for pulls
+
+
+@dataclass
+class Binding:
+    """Continuous values for one manipulation (and the move before it) and the motions that realise it."""
+
+    values: dict[str, list[float]]  # free symbol -> value ("?q2" -> configuration, "?p1" -> pose, ...)
+    segments: list[Segment]
+
+
+@dataclass
+class Failure:
+    reason: str  # "no IK", "collision with <object>", "no motion plan", "unstable placement", ...
+    counts: dict[str, int] = field(default_factory=dict)  # how often each cause stopped a sample
+
+    @staticmethod
+    def summarise(results: list[IKResult], extra: dict[str, int] | None = None) -> "Failure":
+        """The most common cause: the obstacle hit by most samples, else other causes, else no IK."""
+        counts: dict[str, int] = dict(extra or {})
+        for r in results:
+            for key in sorted({c.obstacle for c in r.collisions}) if r.reason == "collision" else ["no IK"]:
+                counts[key] = counts.get(key, 0) + 1
+        collided = {k: v for k, v in counts.items() if k not in ("no IK", *(extra or {}))}
+        if collided:
+            return Failure(f"collision with {max(collided, key=lambda k: collided[k])}", counts)
+        others = {k: v for k, v in counts.items() if k != "no IK"}
+        if others:
+            return Failure(max(others, key=lambda k: others[k]), counts)
+        return Failure("no IK" if counts else "no samples", counts)
