@@ -1,5 +1,6 @@
 """Inverse kinematics for Fetch with failure reasons: unreachable, or reachable but in collision (with what)."""
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -47,6 +48,7 @@ def solve_ik(
     tries: int = 10,
     ignore: tuple[str, ...] = (),
     ignore_held: bool = False,
+    tolerate: Callable[[Collision], bool] | None = None,
 ) -> IKResult:
     """A collision-free configuration putting the gripper at `target`, moving only `free_joints`.
 
@@ -77,7 +79,7 @@ def solve_ik(
             if best.reason == "unreachable":
                 best.error = min(best.error, position)
             continue
-        collisions = world.collisions(q, ignore, ignore_held)
+        collisions = [c for c in world.collisions(q, ignore, ignore_held) if tolerate is None or not tolerate(c)]
         if not collisions:
             return IKResult(q, "ok", error=position)
         if best.reason == "unreachable" or len(collisions) < len(best.collisions):

@@ -1,5 +1,7 @@
 """Collision-free joint paths: RRT-Connect (mplib/OMPL) for moves, checked straight lines for approaches."""
 
+from collections.abc import Callable
+
 import numpy as np
 
 from pigi_sapien.motion.collision_world import Collision, CollisionWorld
@@ -28,13 +30,18 @@ def plan_path(world: CollisionWorld, start: np.ndarray, goal: np.ndarray, time_l
 
 
 def straight_path(
-    world: CollisionWorld, start: np.ndarray, goal: np.ndarray, ignore: tuple[str, ...] = (), ignore_held: bool = False
+    world: CollisionWorld,
+    start: np.ndarray,
+    goal: np.ndarray,
+    ignore: tuple[str, ...] = (),
+    ignore_held: bool = False,
+    tolerate: Callable[[Collision], bool] | None = None,
 ) -> tuple[np.ndarray | None, list[Collision]]:
     """Interpolate start -> goal in joint space; the path, or None and the first collisions met."""
     steps = max(2, int(np.ceil(np.max(np.abs(goal - start)) / CHECK_STEP)) + 1)
     path = np.linspace(start, goal, steps)
     for q in path[1:]:
-        hits = world.collisions(q, ignore, ignore_held)
+        hits = [c for c in world.collisions(q, ignore, ignore_held) if tolerate is None or not tolerate(c)]
         if hits:
             return None, hits
     return path, []

@@ -40,6 +40,7 @@ class BaseSample:
     torso: float
 
 
+BASE_AND_TORSO = ("root_x_axis_joint", "root_y_axis_joint", "root_z_rotation_joint", "torso_lift_joint")
 SHOULDER_HEIGHT = 0.726  # shoulder_pan_link above the base at torso 0
 TORSO_RANGE = (0.0, 0.386)
 
@@ -60,3 +61,11 @@ def sample_base(
     heading = math.atan2(target[1] - y, target[0] - x) + float(rng.uniform(-0.25, 0.25))
     torso = float(np.clip(target[2] + rng.uniform(0.0, 0.25) - SHOULDER_HEIGHT, *TORSO_RANGE))
     return BaseSample(x, y, heading, torso)
+
+
+def seed_at_base(joint_names: list[str], q: np.ndarray, base: BaseSample) -> np.ndarray:
+    """The configuration `q` with the base and torso of a sample (mplib order)."""
+    seed = q.copy()
+    for joint, value in zip(BASE_AND_TORSO, (base.x, base.y, base.yaw, base.torso), strict=True):
+        seed[joint_names.index(joint)] = value
+    return seed

@@ -1,0 +1,171 @@
+"""Binding a place: a pose on a table top or inside a fridge space, IK there with the food held, the
+approach from above-and-behind, release, retreat, and a physics check that the food settles."""
+
+import math
+
+import numpy as np
+import sapien
+
+from pigi_sapien.motion.context import Context
+from pigi_sapien.motion.grasps import offset
+from pigi_sapien.motion.kinematics import IKResult, solve_ik
+from pigi_sapien.motion.paths import plan_path, straight_path
+from pigi_sapien.motion.pick import LIFT, PREGRASP, lifted
+from pigi_sapien.motion.results import Binding, Failure, Segment
+from pigi_sapien.motion.samplers import approach_yaw, object_box, sample_base, seed_at_base
+from pigi_sapien.robot.fetch import ARM_JOINTS
+from pigi_sapien.world.builder import TIMESTEP
+from pigi_sapien.world.sampler import object_geometry
+
+SETTLE_SECONDS = 0.5
+SETTLE_DRIFT = 0.015  # metres
+CLEARANCE = 0.004  # metres between the food's bottom and the surface when released
+ARM = ("torso_lift_joint", *ARM_JOINTS)
+
+
+def region_surface(ctx: Context, region: str) -> tuple[np.ndarray, np.ndarray, float, sapien.Pose]:
+    """(lo, hi, z, frame): a support rectangle in the frame of its object (table or fridge), and that frame."""
+    owner = region.split(":")[0]
+    obj = ctx.built.spec.object(owner)
+    geometry = object_geometry(obj)
+    if ":" in region:
+        space = region.split(":")[1]
+        surface = next(s for s in geometry.surfaces if s.space == space)
+    else:
+        surface = geometry.surfaces[0]
+    frame = sapien.Pose(list(obj.pose.p), list(obj.pose.q))
+    return np.array(surface.lo), np.array(surface.hi), surface.z, frame
+
+
+def _yaw_of(pose: sapien.Pose) -> float:
+    x = pose.to_transformation_matrix()[:3, 0]
+    return math.atan2(x[1], x[0])
+
+
+def _rotz(yaw: float) -> sapien.Pose:
+    return sapien.Pose([0, 0, 0], [math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
+
+
+def sample_placement(ctx: Context, food: str, region: str) -> sapien.Pose | None:
+    """A food pose resting on the region's surface, oriented so the held grasp approaches sensibly."""
+    assert ctx.held is not None
+    lo, hi, z, frame = region_surface(ctx, region)
+    food_pose = ctx.built.actors[food].pose
+    blo, bhi = object_box(ctx.built, food)
+    radius = float(np.hypot(*(bhi - blo)[:2])) / 2
+    a, b = lo + radius + 0.01, hi - radius - 0.01
+    if np.any(a >= b):
+        return None
+    local = ctx.rng.uniform(a, b)
+    world = frame * sapien.Pose([local[0], local[1], z])
+    if ":" in region:
+        # Food goes in no higher than the space allows.
+        height = float(bhi[2] - blo[2])
+        space = next(
+            s
+            for s in object_geometry(ctx.built.spec.object(region.split(":")[0])).spaces
+            if s.name == region.split(":")[1]
+        )
+        if height > space.box.size[2] - 0.02:
+            return None
+    base_xy = ctx.q[[ctx.world.index("root_x_axis_joint"), ctx.world.index("root_y_axis_joint")]]
+    want = approach_yaw(ctx.built, region, np.asarray(world.p), base_xy) + float(ctx.rng.uniform(-0.3, 0.3))
+    gripper_now = food_pose * ctx.held.grasp_in_object
+    turn = _rotz(want - _yaw_of(gripper_now))
+    rotated = turn * sapien.Pose([0, 0, 0], food_pose.q)
+    bottom = float(food_pose.p[2] - blo[2])  # the lowest point's depth below the origin: yaw-invariant
+    return sapien.Pose([world.p[0], world.p[1], world.p[2] + bottom + CLEARANCE], rotated.q)
+
+
+def _settles(ctx: Context, food: str, pose: sapien.Pose, away_q: np.ndarray) -> bool:
+    """Release the food at `pose` with the gripper withdrawn, simulate, and see that it stays."""
+    ctx.set_robot(away_q)
+    actor = ctx.built.actors[food]
+    body = actor.find_component_by_type(sapien.physx.PhysxRigidDynamicComponent)
+    body.set_kinematic(False)
+    ctx.set_actor_pose(food, pose)
+    for _ in range(int(SETTLE_SECONDS / TIMESTEP)):
+        ctx.built.scene.step()
+    return float(np.linalg.norm(np.asarray(actor.pose.p) - np.asarray(pose.p))) < SETTLE_DRIFT
+
+
+def _reach(ctx: Context, region: str, gripper: sapien.Pose, failures: list[IKResult]) -> np.ndarray | None:
+    """IK for the gripper at a placement from a few sampled base configurations."""
+    base_xy = ctx.q[[ctx.world.index("root_x_axis_joint"), ctx.world.index("root_y_axis_joint")]]
+    yaw = approach_yaw(ctx.built, region, np.asarray(gripper.p), base_xy)
+    for _ in range(3):
+        seed = seed_at_base(ctx.world.joint_names, ctx.q, sample_base(np.asarray(gripper.p), yaw, ctx.rng))
+        at = solve_ik(ctx.world, gripper, seed, ctx.rng, free_joints=ARM, tries=3)
+        if at.q is not None:
+            return at.q
+        failures.append(at)
+    return None
+
+
+def _arm_ik(
+    ctx: Context, target: sapien.Pose, seed: np.ndarray, failures: list[IKResult], **kw: object
+) -> np.ndarray | None:
+    result = solve_ik(ctx.world, target, seed, ctx.rng, free_joints=ARM, tries=2, **kw)  # type: ignore[arg-type]
+    if result.q is None:
+        failures.append(result)
+    return result.q
+
+
+def bind_place(
+    ctx: Context, food: str, region: str, fixed: sapien.Pose | None = None, samples: int = 8
+) -> Binding | Failure:
+    """Put the held food down in `region` (at `fixed` when placing back at a known pose)."""
+    assert ctx.held is not None and ctx.held.food == food
+    grasp_in_object = ctx.held.grasp_in_object
+    failures: list[IKResult] = []
+    causes: dict[str, int] = {}
+    for _ in range(samples if fixed is None else max(2, samples // 2)):
+        ctx.samples += 1
+        placement = fixed if fixed is not None else sample_placement(ctx, food, region)
+        if placement is None:
+            causes["no room"] = causes.get("no room", 0) + 1
+            continue
+        gripper = placement * grasp_in_object
+        at_q = _reach(ctx, region, gripper, failures)
+        if at_q is None:
+            continue
+        above_q = _arm_ik(ctx, lifted(gripper, LIFT), at_q, failures)
+        before_q = (
+            _arm_ik(ctx, offset(lifted(gripper, LIFT), PREGRASP), above_q, failures) if above_q is not None else None
+        )
+        if above_q is None or before_q is None:
+            continue
+        move = plan_path(ctx.world, ctx.q, before_q)
+        approach = straight_path(ctx.world, before_q, above_q)[0]
+        lower = straight_path(ctx.world, above_q, at_q)[0]
+        if move is None or approach is None or lower is None:
+            causes["no motion plan"] = causes.get("no motion plan", 0) + 1
+            continue
+        ctx.world.detach()
+        away_q = _arm_ik(ctx, offset(gripper, PREGRASP), at_q, failures, ignore=(food,))
+        retreat = straight_path(ctx.world, at_q, away_q, ignore=(food,))[0] if away_q is not None else None
+        if away_q is None or retreat is None:
+            ctx.world.attach(food, grasp_in_object)
+            causes["no retreat"] = causes.get("no retreat", 0) + 1
+            continue
+        if not _settles(ctx, food, placement, away_q):
+            ctx.set_robot(ctx.q)
+            body = ctx.built.actors[food].find_component_by_type(sapien.physx.PhysxRigidDynamicComponent)
+            body.set_kinematic(True)
+            ctx.world.attach(food, grasp_in_object)
+            causes["unstable placement"] = causes.get("unstable placement", 0) + 1
+            continue
+        ctx.held = None
+        ctx.world.sync([food])
+        ctx.q = away_q
+        pose = ctx.built.actors[food].pose
+        return Binding(
+            {"q": [float(v) for v in before_q], "p": [float(v) for v in (*pose.p, *pose.q)]},
+            [
+                Segment("move", move, held=food),
+                Segment("approach", approach, held=food),
+                Segment("lower", lower, held=food),
+                Segment("retreat", retreat),
+            ],
+        )
+    return Failure.summarise(failures, causes)
