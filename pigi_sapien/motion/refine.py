@@ -1,0 +1,137 @@
+"""SAMPLE-PLAN: bind one skeleton's free parameters by sampling, with backtracking, under a budget.
+
+Each manipulation is bound together with the move before it (the move's target configuration is where
+the manipulation starts). On failure the deepest action reached is reported with its most common
+cause, e.g. `pick(tomato1, fridge1:space1): collision with fridge1:door1`.
+"""
+
+import logging
+import time
+from dataclasses import dataclass, field
+
+import sapien
+
+from pigi_sapien.domain.problem import Problem
+from pigi_sapien.domain.terms import Action, Skeleton, is_free
+from pigi_sapien.motion.context import Context
+from pigi_sapien.motion.pick import bind_pick
+from pigi_sapien.motion.place import bind_place
+from pigi_sapien.motion.pull import bind_pull
+from pigi_sapien.motion.results import Binding, Failure, Segment
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Budget:
+    seconds: float = 60.0  # per skeleton
+    samples: int = 200  # binder samples per skeleton
+    retries: int = 2  # alternative bindings of an action before backtracking further
+
+
+@dataclass
+class BoundPlan:
+    skeleton: Skeleton
+    actions: list[Action]  # the skeleton with every free parameter replaced by a bound name
+    values: dict[str, list[float]]  # bound name -> value
+    segments: list[Segment]
+
+
+@dataclass
+class RefineFailure:
+    skeleton: Skeleton
+    action_index: int  # index into skeleton.actions of the action that could not be bound
+    reason: str
+    seconds: float
+    counts: dict[str, int] = field(default_factory=dict)
+
+    def __str__(self) -> str:
+        action = self.skeleton.actions[self.action_index]
+        return f"{action.name}({', '.join(action.objects)}): {self.reason}"
+
+
+class _OutOfBudget(Exception):
+    pass
+
+
+def _bind(ctx: Context, problem: Problem, action: Action) -> Binding | Failure:
+    if action.name == "pull_open":
+        fridge, door = action.objects[0].split(":")
+        return bind_pull(ctx, fridge, door)
+    if action.name == "pick":
+        return bind_pick(ctx, action.objects[0], action.objects[1])
+    if action.name == "place":
+        food, region = action.objects
+        pose_symbol = action.values[0]
+        fixed = None
+        if not is_free(pose_symbol):
+            v = problem.value(pose_symbol)
+            fixed = sapien.Pose(list(v[:3]), list(v[3:7]))
+        return bind_place(ctx, food, region, fixed)
+    return Failure(f"unknown action {action.name}")
+
+
+def sample_plan(
+    ctx: Context, problem: Problem, skeleton: Skeleton, budget: Budget = Budget()
+) -> BoundPlan | RefineFailure:
+    """Bind the skeleton; the context's scene ends in the plan's final state on success, restored on failure."""
+    start = time.perf_counter()
+    first_samples = ctx.samples
+    manipulations = [i for i, a in enumerate(skeleton.actions) if a.name != "move"]
+    bindings: list[Binding] = []
+    deepest: tuple[int, Failure] = (manipulations[0] if manipulations else 0, Failure("nothing to bind"))
+    initial = ctx.snapshot()
+
+    def check_budget() -> None:
+        if time.perf_counter() - start > budget.seconds or ctx.samples - first_samples > budget.samples:
+            raise _OutOfBudget
+
+    def search(k: int) -> bool:
+        nonlocal deepest
+        if k == len(manipulations):
+            return True
+        index = manipulations[k]
+        for _ in range(budget.retries):
+            check_budget()
+            before = ctx.snapshot()
+            result = _bind(ctx, problem, skeleton.actions[index])
+            if isinstance(result, Failure):
+                if index >= deepest[0]:
+                    deepest = (index, result)
+                ctx.restore(before)
+                continue
+            bindings.append(result)
+            if search(k + 1):
+                return True
+            bindings.pop()
+            ctx.restore(before)
+        return False
+
+    try:
+        found = search(0)
+    except _OutOfBudget:
+        found = False
+        deepest = (deepest[0], Failure(f"budget exhausted ({deepest[1].reason})", deepest[1].counts))
+    seconds = time.perf_counter() - start
+    if not found:
+        ctx.restore(initial)
+        return RefineFailure(skeleton, deepest[0], deepest[1].reason, seconds, deepest[1].counts)
+    return _bound(skeleton, manipulations, bindings)
+
+
+def _bound(skeleton: Skeleton, manipulations: list[int], bindings: list[Binding]) -> BoundPlan:
+    """Name every free parameter after the value bound to it (moves take their target from the next manipulation)."""
+    values: dict[str, list[float]] = {}
+    segments: list[Segment] = []
+    for index, binding in zip(manipulations, bindings, strict=True):
+        move, action = skeleton.actions[index - 1], skeleton.actions[index]
+        roles = {"q": move.values[1]}
+        for symbol in action.values:
+            if is_free(symbol) and symbol[1] in ("a", "p", "g"):
+                roles.setdefault(symbol[1], symbol)
+        for role, symbol in roles.items():
+            if role in binding.values and is_free(symbol):
+                values[symbol[1:]] = binding.values[role]
+        segments += binding.segments
+    actions = [Action(a.name, a.objects, tuple(v[1:] if is_free(v) else v for v in a.values)) for a in skeleton.actions]
+    return BoundPlan(skeleton, actions, values, segments)

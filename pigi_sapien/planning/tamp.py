@@ -1,0 +1,106 @@
+"""BATCH-SORTED-TAMP (the paper's Algorithm 1): search a batch of k distinct skeletons, score them, refine
+in decreasing score, return the first bound plan. Refinement is injected, so this stays free of geometry.
+"""
+
+import logging
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Generic, TypeVar
+
+from pigi_sapien.domain.problem import Problem
+from pigi_sapien.domain.terms import Skeleton
+from pigi_sapien.planning.forbid_search import ForbidSearch
+from pigi_sapien.planning.scorers import Scorer, ThresholdRule, select
+
+log = logging.getLogger(__name__)
+Plan = TypeVar("Plan")
+
+
+@dataclass
+class Attempt:
+    skeleton: Skeleton
+    score: float
+    feasible: bool
+    seconds: float
+    reason: str = ""
+
+
+@dataclass
+class TampResult(Generic[Plan]):
+    plan: Plan | None
+    attempts: list[Attempt] = field(default_factory=list)
+    batches: int = 0
+    skeletons_found: int = 0
+    search_seconds: float = 0.0
+    scoring_seconds: float = 0.0
+    refine_seconds: float = 0.0
+    status: str = ""  # "solved", "timeout", "exhausted"
+
+    @property
+    def total_seconds(self) -> float:
+        return self.search_seconds + self.scoring_seconds + self.refine_seconds
+
+    @property
+    def false_positives(self) -> int:
+        """Skeletons refined that turned out infeasible."""
+        return sum(not a.feasible for a in self.attempts)
+
+
+RefineFn = Callable[[Skeleton], tuple[Plan | None, str]]  # (bound plan or None, failure reason)
+
+
+def batch_sorted_tamp(
+    problem: Problem,
+    scorer: Scorer,
+    refine: RefineFn[Plan],
+    k: int = 100,
+    timeout: float = 300.0,
+    rule: ThresholdRule = "paper",
+    max_length: int = 30,
+) -> TampResult[Plan]:
+    """Plan until a skeleton binds, the skeletons run out (up to `max_length`), or `timeout` seconds pass.
+
+    The timeout is checked before each refinement, so the last refinement may run past it (as in the paper).
+    """
+    start = time.perf_counter()
+    search = ForbidSearch(problem, max_length=max_length)
+    result: TampResult[Plan] = TampResult(None)
+
+    def out_of_time() -> bool:
+        return time.perf_counter() - start > timeout
+
+    while not out_of_time():
+        t0 = time.perf_counter()
+        batch = search.next_batch(k)
+        result.search_seconds += time.perf_counter() - t0
+        if not batch:
+            result.status = "exhausted"
+            return result
+        result.batches += 1
+        result.skeletons_found += len(batch)
+        t0 = time.perf_counter()
+        scores = scorer.score(problem, batch)
+        result.scoring_seconds += time.perf_counter() - t0
+        for index in select(scores, rule):
+            if out_of_time():
+                break
+            skeleton = batch[index]
+            t0 = time.perf_counter()
+            plan, reason = refine(skeleton)
+            seconds = time.perf_counter() - t0
+            result.refine_seconds += seconds
+            result.attempts.append(Attempt(skeleton, scores[index], plan is not None, seconds, reason))
+            log.info(
+                "%s %.2f %s (%.1f s)",
+                "bound" if plan is not None else "failed",
+                scores[index],
+                skeleton.compact,
+                seconds,
+            )
+            if plan is not None:
+                result.plan = plan
+                result.status = "solved"
+                return result
+    result.status = "timeout"
+    return result
