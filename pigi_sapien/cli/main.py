@@ -55,6 +55,45 @@ def _cmd_skeletons(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_plan(args: argparse.Namespace) -> int:
+    from pigi_sapien.cli.plan import PLANNERS, PlanOptions, plan_problem
+    from pigi_sapien.config.task import load_task
+
+    if args.planner not in PLANNERS:
+        raise PigiError(f"unknown planner {args.planner!r}; choose from {', '.join(PLANNERS)}")
+    if args.k < 1 or args.timeout <= 0:
+        raise PigiError("-k must be at least 1 and --timeout positive")
+    options = PlanOptions(
+        args.planner,
+        args.k,
+        args.timeout,
+        args.threshold,
+        args.skeleton_seconds,
+        oracle=Path(args.oracle) if args.oracle else None,
+        gif=not args.no_gif,
+    )
+    out = Path(args.out)
+    result = plan_problem(load_task(Path(args.task)), args.seed, options, out)
+    print(
+        f"{result.status} in {result.total_seconds:.1f} s (search {result.search_seconds:.2f} s, "
+        f"scoring {result.scoring_seconds:.2f} s, refinement {result.refine_seconds:.1f} s); "
+        f"skeletons found {result.skeletons_found}, refined {len(result.attempts)}, "
+        f"false positives {result.false_positives}"
+    )
+    for attempt in result.attempts:
+        mark = "ok " if attempt.feasible else "-- "
+        print(
+            f"  {mark}[{len(attempt.skeleton):2d}] {attempt.seconds:5.1f} s  {attempt.skeleton.compact}"
+            + (f"\n        {attempt.reason}" if attempt.reason else "")
+        )
+    if result.plan is not None:
+        print("plan:")
+        for action in result.plan.actions:
+            print(f"  {action}")
+    print(f"wrote {out}")
+    return 0 if result.plan is not None else 1
+
+
 def _cmd_prepare(args: argparse.Namespace) -> int:
     from pigi_sapien.robot.fetch import fetch_files
 
@@ -102,6 +141,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--compact", action="store_true", help="drop continuous parameters")
     p.add_argument("--pddl", default=None, help="also write domain.pddl and problem.pddl into this folder")
     p.set_defaults(func=_cmd_skeletons)
+
+    p = sub.add_parser("plan", help="plan a sampled problem with BATCH-SORTED-TAMP and write the solution")
+    p.add_argument("task", help="task YAML")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--planner", default="baseline", help="baseline or oracle")
+    p.add_argument("--oracle", default=None, help="for --planner oracle: a plan.json of this problem's solution")
+    p.add_argument("-k", type=int, default=100, help="skeletons per batch")
+    p.add_argument("--timeout", type=float, default=300.0, help="seconds (the last refinement may run over)")
+    p.add_argument("--threshold", choices=["paper", "cascade", "none"], default="paper")
+    p.add_argument("--skeleton-seconds", type=float, default=40.0, help="refinement budget per skeleton")
+    p.add_argument("--no-gif", action="store_true", help="skip rendering solution.gif")
+    p.add_argument("--out", required=True, help="output folder (replaced atomically)")
+    p.set_defaults(func=_cmd_plan)
 
     p = sub.add_parser("prepare", help="build Fetch's derived planning files (cached)")
     p.set_defaults(func=_cmd_prepare)

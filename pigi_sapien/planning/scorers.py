@@ -13,7 +13,8 @@ from pigi_sapien.domain.terms import Skeleton
 
 
 class Scorer(Protocol):
-    name: str
+    @property
+    def name(self) -> str: ...
 
     def score(self, problem: Problem, skeletons: Sequence[Skeleton]) -> list[float]: ...
 
