@@ -144,6 +144,20 @@ class CollisionWorld:
                     found[(collision.robot_link, collision.obstacle)] = collision
         return list(found.values())
 
+    def object_collisions(self, name: str) -> list[str]:
+        """Other scene objects that object `name` (e.g. a door being swung) intersects now.
+
+        Parts of the same fridge are skipped: a door always touches its own body at the hinge."""
+        request = fcl.CollisionRequest()
+        mine = self._objects.get(name, [])
+        family = name.split(":")[0]
+        return [
+            other
+            for other, objects in self._objects.items()
+            if other.split(":")[0] != family
+            and any(fcl.collide(a, b, request).is_collision() for a in mine for b in objects)
+        ]
+
     def _held_collisions(self, q: np.ndarray) -> list[Collision]:
         gripper = self.end_effector_pose(q).to_transformation_matrix()
         request = fcl.CollisionRequest()

@@ -34,34 +34,41 @@ def side_grasps(
     n: int = 4,
     spread: float = 0.35,
 ) -> list[sapien.Pose]:
-    """Grasps from the side around `approach_yaw` (world yaw), pitched down by up to 0.35 rad.
+    """Grasps from the side around `approach_yaw` (world yaw), pitched down by up to 0.6 rad.
+
+    Whether the fingers open wide enough is checked by `fits`, on the object's own points.
 
     The gripper closes a little above the object's centre: Fetch's palm is ~6 cm tall, so a grasp at
     the centre of food lying on a fridge floor would put the palm into the floor.
     """
-    width = float(min(extents[0], extents[1]))
-    if width > MAX_OPENING:
-        return []
     out = []
     origin = centre + np.array([0.0, 0.0, 0.25 * extents[2]])
     for i in range(n):
         yaw = approach_yaw + (0.0 if i == 0 else float(rng.uniform(-spread, spread)))
-        pitch = 0.0 if i == 0 else float(rng.uniform(0.0, 0.35))
+        pitch = 0.0 if i == 0 else float(rng.uniform(0.0, 0.6))  # steep enough to reach a low shelf over a table
         approach = np.array([math.cos(yaw) * math.cos(pitch), math.sin(yaw) * math.cos(pitch), -math.sin(pitch)])
         out.append(frame(approach, np.array([0.0, 0.0, 1.0]), origin))
     return out
 
 
 def top_grasps(
-    centre: np.ndarray, extents: np.ndarray, top_z: float, rng: np.random.Generator, n: int = 2
+    centre: np.ndarray, extents: np.ndarray, top_z: float, rng: np.random.Generator, n: int = 2, long_yaw: float = 0.0
 ) -> list[sapien.Pose]:
-    """Grasps from above, fingers across the narrower side, gripper origin 2 cm below the top."""
+    """Grasps from above, gripper origin 1.2 cm below the top; the first closes the fingers across the
+    object's narrow side (its long axis at `long_yaw`), the others at random yaws."""
     out = []
     for i in range(n):
-        yaw = float(rng.uniform(-math.pi, math.pi)) if i else 0.0
-        origin = np.array([centre[0], centre[1], max(centre[2], top_z - 0.02)])
+        yaw = float(rng.uniform(-math.pi, math.pi)) if i else long_yaw
+        origin = np.array([centre[0], centre[1], max(centre[2], top_z - 0.012)])  # fingertips clear of the table
         out.append(frame(np.array([0.0, 0.0, -1.0]), np.array([math.cos(yaw), math.sin(yaw), 0.0]), origin))
     return out
+
+
+def fits(points: np.ndarray, grasp: sapien.Pose) -> bool:
+    """Whether the object (its collision points, world frame) fits between the open fingers of `grasp`."""
+    fingers = grasp.to_transformation_matrix()[:3, 1]
+    across = points @ fingers
+    return float(across.max() - across.min()) <= MAX_OPENING
 
 
 def offset(pose: sapien.Pose, distance: float) -> sapien.Pose:

@@ -10,6 +10,9 @@ from pigi_sapien.motion.collision_world import Collision, CollisionWorld
 from pigi_sapien.robot.fetch import ARM_JOINTS
 
 POSITION_TOLERANCE = 0.005  # metres
+# Arm seeds tried after the caller's: reaching straight ahead (side grasps, handles) and reaching ahead with
+# the shoulder and wrist bent down (grasps from above). Random restarts follow.
+ARM_SEEDS = ((0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0), (0.0, 0.4, 0.0, 0.3, 0.0, 1.2, 0.0))
 ANGLE_TOLERANCE = 0.03  # radians
 
 
@@ -53,9 +56,9 @@ def solve_ik(
 ) -> IKResult:
     """A collision-free configuration putting the gripper at `target`, moving only `free_joints`.
 
-    The seed is tried first, then the arm reaching straight ahead, then random configurations of the
-    free joints. Collisions with objects
-    whose names start with one of `ignore` (e.g. the food being grasped) do not count.
+    The seed is tried first, then the `ARM_SEEDS`, then random configurations of the free joints.
+    Collisions with objects whose names start with one of `ignore` (e.g. the food being grasped) do not
+    count.
     """
     planner = world.planner
     limits = planner.joint_limits
@@ -68,10 +71,10 @@ def solve_ik(
     best = IKResult(None, "unreachable")
     for attempt in range(tries):
         init = np.asarray(seed, dtype=np.float64).copy()
-        if attempt == 1:
-            for joint in ARM_JOINTS:
-                init[world.index(joint)] = 0.0  # reaching forward: keeps elbow and wrist above the target
-        elif attempt > 1:
+        if 1 <= attempt <= len(ARM_SEEDS):
+            for joint, value in zip(ARM_JOINTS, ARM_SEEDS[attempt - 1], strict=True):
+                init[world.index(joint)] = value
+        elif attempt > len(ARM_SEEDS):
             arm = np.array([n in ARM_JOINTS for n in world.joint_names]) & free
             init[arm] = rng.uniform(lo[arm], hi[arm])
         q, _, _ = planner.pinocchio_model.compute_IK_CLIK_JL(planner.move_group_link_id, goal, init, lo, hi)

@@ -1,6 +1,7 @@
 """Binding a pick: base configuration, grasp, IK at grasp and pre-grasp, each checked for collisions;
 then the move there, the approach, the lift and the retreat with the food attached."""
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -8,13 +9,13 @@ import sapien
 
 from pigi_sapien.motion.collision_world import CollisionWorld
 from pigi_sapien.motion.context import Context, Held
-from pigi_sapien.motion.grasps import offset, side_grasps, top_grasps
+from pigi_sapien.motion.grasps import fits, offset, side_grasps, top_grasps
 from pigi_sapien.motion.kinematics import IKResult, solve_ik
 from pigi_sapien.motion.paths import plan_path, straight_path
 from pigi_sapien.motion.results import Binding, Failure, Segment
-from pigi_sapien.motion.samplers import approach_yaw, object_box, sample_base
-from pigi_sapien.robot.fetch import BASE_JOINTS
+from pigi_sapien.motion.samplers import approach_yaw, sample_base, seed_at_base
 from pigi_sapien.world.builder import BuiltScene
+from pigi_sapien.world.crops import entity_points
 
 PREGRASP = 0.12  # metres back along the approach
 
@@ -27,6 +28,18 @@ class GraspPlan:
     grasp_in_object: sapien.Pose
 
 
+def _long_axis_yaw(points: np.ndarray, approach: float, max_turn: float = 1.0) -> float | None:
+    """The yaw of the food's long horizontal axis (the sense nearer `approach`), if within `max_turn` of it."""
+    xy = points[:, :2] - points[:, :2].mean(axis=0)
+    _, _, vt = np.linalg.svd(xy, full_matrices=False)
+    yaw = math.atan2(vt[0, 1], vt[0, 0])
+    for candidate in (yaw, yaw + math.pi):
+        turn = math.remainder(candidate - approach, 2 * math.pi)
+        if abs(turn) <= max_turn:
+            return approach + turn
+    return None
+
+
 def plan_grasp(
     world: CollisionWorld,
     built: BuiltScene,
@@ -36,36 +49,44 @@ def plan_grasp(
     rng: np.random.Generator,
     samples: int = 12,
 ) -> GraspPlan | Failure:
-    """Sample base configurations and grasps until grasp and pre-grasp are both reachable and free."""
-    lo, hi = object_box(built, food)
+    """Sample base configurations and grasps until grasp and pre-grasp are both reachable and free.
+
+    Inside a fridge the robot approaches through the front. On a table it may also walk round to
+    either end of the food, so that the fingers close across its narrow side.
+    """
+    points = np.concatenate([entity_points(e) for e in built.segments[food]])
+    lo, hi = points.min(axis=0), points.max(axis=0)
     centre, extents = (lo + hi) / 2, hi - lo
     base_xy = q[[world.index("root_x_axis_joint"), world.index("root_y_axis_joint")]]
     yaw = approach_yaw(built, region, centre, base_xy)
+    approaches = [yaw]
+    if ":" not in region:
+        long_axis = _long_axis_yaw(points, 0.0, max_turn=math.pi) or 0.0
+        approaches += [long_axis, long_axis + math.pi]
     food_pose = built.actors[food].pose
     failures: list[IKResult] = []
-    for _ in range(samples):
-        base = sample_base(centre, yaw, rng)
-        seed = q.copy()
-        for joint, value in zip(
-            (*BASE_JOINTS, "torso_lift_joint"), (base.x, base.y, base.yaw, base.torso), strict=True
-        ):
-            seed[world.index(joint)] = value
-        if world.collisions(seed):
-            continue  # the base itself stands in something
-        grasps = side_grasps(centre, extents, yaw, rng, n=2)
+    for i in range(samples):
+        approach = approaches[i % len(approaches)]
+        seed = seed_at_base(world.joint_names, q, sample_base(centre, approach, rng))
+        grasps = side_grasps(centre, extents, approach, rng, n=3)
+        long_yaw = _long_axis_yaw(points, approach)
+        if long_yaw is not None:
+            # Approach along the food's long side so the fingers close across its narrow one.
+            grasps += side_grasps(centre, extents, long_yaw, rng, n=1)
         if ":" not in region:
-            grasps += top_grasps(centre, extents, float(hi[2]), rng, n=1)
-        for grasp in grasps:
+            grasps += top_grasps(centre, extents, float(hi[2]), rng, n=1, long_yaw=approaches[1])
+        graspable = [g for g in grasps if fits(points, g)]
+        if not graspable:
+            failures.append(IKResult(None, "too wide"))
+        for grasp in graspable:
             at_grasp = solve_ik(world, grasp, seed, rng, tries=4, ignore=(food,))
-            if not at_grasp.ok:
+            if at_grasp.q is None:
                 failures.append(at_grasp)
                 continue
-            assert at_grasp.q is not None
             pre = solve_ik(world, offset(grasp, PREGRASP), at_grasp.q, rng, tries=2)
-            if not pre.ok:
+            if pre.q is None:
                 failures.append(pre)
                 continue
-            assert pre.q is not None
             return GraspPlan(pre.q, at_grasp.q, grasp, food_pose.inv() * grasp)
     return Failure.summarise(failures)
 

@@ -86,6 +86,10 @@ def _arc(
     path = [seed]
     for angle in np.linspace(start, goal, steps)[1:]:
         _set_door(ctx, door, float(angle))
+        blocked = ctx.world.object_collisions(door.name)
+        if blocked:
+            # The door itself would swing into something: no arm motion can fix that.
+            return None, IKResult(None, "collision", [Collision(door.name, b) for b in blocked])
         result = solve_ik(
             ctx.world, door.grasp(float(angle)), path[-1], ctx.rng, free_joints=ARM, tries=2, tolerate=_holding(door)
         )

@@ -33,9 +33,14 @@ class Failure:
         """The most common cause: the obstacle hit by most samples, else other causes, else no IK."""
         counts: dict[str, int] = dict(extra or {})
         for r in results:
-            for key in sorted({c.obstacle for c in r.collisions}) if r.reason == "collision" else ["no IK"]:
+            keys = (
+                sorted({c.obstacle for c in r.collisions})
+                if r.reason == "collision"
+                else ["too wide to grasp" if r.reason == "too wide" else "no IK"]
+            )
+            for key in keys:
                 counts[key] = counts.get(key, 0) + 1
-        collided = {k: v for k, v in counts.items() if k not in ("no IK", *(extra or {}))}
+        collided = {k: v for k, v in counts.items() if k not in ("no IK", "too wide to grasp", *(extra or {}))}
         if collided:
             return Failure(f"collision with {max(collided, key=lambda k: collided[k])}", counts)
         others = {k: v for k, v in counts.items() if k != "no IK"}

@@ -1,0 +1,79 @@
+"""SAMPLE-PLAN on real scenes: geometry, not rules, decides which skeletons bind."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import sapien
+
+from pigi_sapien.config.task import load_task
+from pigi_sapien.domain.extract import problem_from_spec
+from pigi_sapien.motion.context import Context
+from pigi_sapien.motion.pick import bind_pick
+from pigi_sapien.motion.place import bind_place
+from pigi_sapien.motion.pull import DoorFrame, bind_pull
+from pigi_sapien.motion.refine import BoundPlan, Budget, RefineFailure, sample_plan
+from pigi_sapien.motion.results import Binding, Failure
+from pigi_sapien.motion.solution import time_plan
+from pigi_sapien.planning.forbid_search import ForbidSearch
+from pigi_sapien.world.realise import Realised, realise
+
+
+def _realise(task: str, seed: int, closed: bool = False) -> Realised:
+    config = load_task(Path(f"tasks/{task}.yaml"))
+    if closed:
+        config = config.model_copy(update={"scene": config.scene.model_copy(update={"door_closed_probability": 1.0})})
+    return realise(config, seed)
+
+
+def test_closed_door_skeleton_fails_and_the_door_skeleton_binds() -> None:
+    realised = _realise("one_fridge_table_pick", 2)
+    problem = problem_from_spec(realised.spec)
+    ctx = Context.create(realised.built, 0)
+    short, with_door = ForbidSearch(problem).next_batch(2)
+    assert short.compact.startswith("move pick") and "pull_open(fridge1:door1)" in with_door.compact
+    failed = sample_plan(ctx, problem, short, Budget(seconds=30))
+    assert isinstance(failed, RefineFailure)
+    assert failed.reason.startswith("collision with fridge1:door1") and failed.action_index == 1
+    bound = sample_plan(ctx, problem, with_door, Budget(seconds=60))
+    assert isinstance(bound, BoundPlan), bound
+    assert {"q1", "a1", "q2", "g2"} <= set(bound.values)
+    # The door really is open in the simulation, at the bound angle, and the food is in hand.
+    door = DoorFrame(ctx, "fridge1", "door1")
+    angle = float(realised.built.articulations["fridge1"].get_qpos()[door.index])
+    assert angle == pytest.approx(bound.values["a1"][0], abs=0.03)
+    assert ctx.held is not None and ctx.held.food == realised.spec.goal.object
+    timed = time_plan(bound)
+    starts = [s.start for s in timed]
+    assert starts == sorted(starts) and timed[-1].start + timed[-1].times[-1] > 5.0
+    assert all(np.all(np.diff(s.times) > 0) for s in timed if len(s.times) > 1)
+    kinds = [s.kind for s in timed if s.kind != "join"]
+    assert kinds[:4] == ["move", "approach", "pull", "retreat"]
+
+
+def test_placing_into_a_closed_fridge_hits_its_door_and_reach_is_geometric() -> None:
+    realised = _realise("one_fridge_table_in", 0, closed=True)
+    ctx = Context.create(realised.built, 0)
+    food, target = realised.spec.goal.object, realised.spec.goal.target or ""
+    picked = bind_pick(ctx, food, realised.spec.object(food).support or "")
+    assert isinstance(picked, Binding), picked
+    blocked = bind_place(ctx, food, target)
+    assert isinstance(blocked, Failure) and blocked.reason.startswith("collision with fridge1:door"), blocked
+    # A placement 2.4 m up fails for reach (IK), not because some rule forbids it.
+    table = realised.spec.object("table2").pose.p
+    too_high = bind_place(ctx, food, "table2", fixed=sapien.Pose([table[0], 0.0, 2.4]))
+    assert isinstance(too_high, Failure) and too_high.reason == "no IK", too_high
+
+
+def test_a_door_swinging_into_food_is_detected() -> None:
+    realised = _realise("one_fridge_table_in", 1, closed=True)
+    ctx = Context.create(realised.built, 0)
+    door = DoorFrame(ctx, "fridge1", "door1")
+    food = next(o.name for o in realised.spec.objects if o.kind == "food" and o.support == "table1")
+    # 10 cm in front of the handle, at its height: inside the door's swing (the check is geometric,
+    # so it does not matter that nothing would hold the food up there).
+    spot = door.handle(door.door.closed) + 0.1 * door.normal(door.door.closed) - np.array([0.0, 0.0, 0.03])
+    ctx.set_actor_pose(food, sapien.Pose(list(spot)))
+    ctx.world.sync([food])
+    result = bind_pull(ctx, "fridge1", "door1")
+    assert isinstance(result, Failure) and food in result.counts, result

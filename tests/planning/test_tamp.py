@@ -1,0 +1,48 @@
+"""Algorithm 1's loop logic, with refinement scripted per skeleton (the real refinement is tested in
+tests/motion); here what matters is which skeletons get refined, in which order, and what is reported."""
+
+from pigi_sapien.domain.terms import Skeleton
+from pigi_sapien.planning.forbid_search import ForbidSearch
+from pigi_sapien.planning.scorers import BaselineScorer, OracleScorer
+from pigi_sapien.planning.tamp import batch_sorted_tamp
+from tests.domain.builders import one_door_problem
+
+
+def _door_then_pick(s: Skeleton) -> bool:
+    return s.compact == "move pull_open(fridge1:door1) move pick(tomato1,fridge1:space1)"
+
+
+def test_baseline_refines_in_ascending_length_until_one_binds() -> None:
+    problem = one_door_problem()
+    seen: list[Skeleton] = []
+
+    def refine(s: Skeleton) -> tuple[str | None, str]:
+        seen.append(s)
+        return ("bound", "") if _door_then_pick(s) else (None, "collision with fridge1:door1")
+
+    result = batch_sorted_tamp(problem, BaselineScorer(), refine, k=10, timeout=10)
+    assert result.status == "solved" and result.plan == "bound"
+    assert [len(s) for s in seen] == [2, 4]
+    assert result.false_positives == 1
+    assert result.attempts[0].reason == "collision with fridge1:door1"
+
+
+def test_oracle_refines_only_the_feasible_skeleton() -> None:
+    problem = one_door_problem(cheese=True)
+    target = next(s for s in ForbidSearch(problem).next_batch(20) if _door_then_pick(s))
+    seen: list[Skeleton] = []
+
+    def refine(s: Skeleton) -> tuple[str | None, str]:
+        seen.append(s)
+        return "bound", ""
+
+    result = batch_sorted_tamp(problem, OracleScorer(frozenset({target.tuples})), refine, k=5, timeout=10)
+    assert seen == [target] and result.false_positives == 0
+
+
+def test_exhausted_and_timeout() -> None:
+    problem = one_door_problem()
+    result = batch_sorted_tamp(problem, BaselineScorer(), lambda s: (None, "no IK"), k=5, timeout=10, max_length=6)
+    assert result.status == "exhausted" and len(result.attempts) == 2  # the only two skeletons up to 6
+    slow = batch_sorted_tamp(problem, BaselineScorer(), lambda s: (None, "no IK"), k=5, timeout=0.0)
+    assert slow.status == "timeout" and slow.plan is None
