@@ -68,8 +68,13 @@ class _Sampler:
         z: float,
         frame: tuple[np.ndarray, float],
         max_height: float,
+        facing: float | None = None,
     ) -> bool:
-        """Sample a food pose inside a rectangle given in a support frame (origin xy, yaw)."""
+        """Sample a food pose inside a rectangle given in a support frame (origin xy, yaw).
+
+        With `facing` (a world yaw: a fridge's front), the food's long side points along it within
+        0.4 rad, as food is stored in a fridge; a gripper coming through the door can then close across
+        its narrow side. Otherwise the yaw is uniform (the robot can walk round a table)."""
         entry = self.pick(foods)
         geometry = entry_geometry(entry)
         size = geometry.bounds.size
@@ -85,7 +90,12 @@ class _Sampler:
             xy = origin + _rot(frame_yaw) @ local
             if any(np.linalg.norm(xy - p) < radius + r + FOOD_CLEARANCE for p, r, _ in self.placed):
                 continue
-            yaw = float(self.rng.uniform(-math.pi, math.pi))
+            if facing is None:
+                yaw = float(self.rng.uniform(-math.pi, math.pi))
+            else:
+                long_axis = 0.0 if size[0] >= size[1] else math.pi / 2  # in the food's own frame
+                flip = math.pi * float(self.rng.integers(2))
+                yaw = facing - long_axis + flip + float(self.rng.uniform(-0.4, 0.4))
             center = np.array(geometry.bounds.center[:2])  # model origin may not be its centre
             xy_origin = xy - _rot(yaw) @ center
             pose = Pose.from_xyz_yaw(float(xy_origin[0]), float(xy_origin[1]), z - geometry.bounds.lo[2] + 0.002, yaw)
@@ -152,6 +162,7 @@ class _Sampler:
                         pose.p[2] + floor.z,
                         (np.array(pose.p[:2]), yaw),
                         height - 0.015,
+                        facing=yaw + math.atan2(g.front[1], g.front[0]),
                     )
                 if scene.foods_per_fridge[1] > 0:
                     break  # one compartment per fridge holds food; others stay free destinations

@@ -1,0 +1,105 @@
+"""Benchmark refinement and the Baseline planner on sampled problems of each task.
+
+For every problem: BATCH-SORTED-TAMP with the Baseline scorer and a timeout; every refined skeleton's
+time is logged with its outcome. Prints, per task: problems solved within the timeout, median planning
+time, and median per-skeleton refinement time for feasible and for infeasible skeletons.
+
+Results go to OUT/results.jsonl, one line per problem, appended as each finishes, so an interrupted run
+resumes where it stopped. Run: `.venv/bin/python scripts/bench_tamp.py --problems 20 --timeout 300`.
+"""
+
+import argparse
+import json
+import multiprocessing
+import statistics
+import time
+from pathlib import Path
+
+TASKS = ("one_fridge_table_pick", "two_fridge_pick", "one_fridge_table_in", "two_fridge_in")
+
+
+def run_one(job: tuple[str, int, float]) -> dict[str, object]:
+    from pigi_sapien.config.task import load_task
+    from pigi_sapien.domain.extract import problem_from_spec
+    from pigi_sapien.motion.context import Context
+    from pigi_sapien.motion.refine import BoundPlan, Budget, sample_plan
+    from pigi_sapien.paths import TASKS_DIR
+    from pigi_sapien.planning.scorers import BaselineScorer
+    from pigi_sapien.planning.tamp import batch_sorted_tamp
+    from pigi_sapien.world.realise import realise
+
+    task, seed, timeout = job
+    start = time.perf_counter()
+    realised = realise(load_task(TASKS_DIR / f"{task}.yaml"), seed)
+    problem = problem_from_spec(realised.spec)
+    ctx = Context.create(realised.built, seed)
+
+    def refine(skeleton):  # type: ignore[no-untyped-def]
+        bound = sample_plan(ctx, problem, skeleton, Budget(seconds=40, samples=150))
+        return (bound, "") if isinstance(bound, BoundPlan) else (None, str(bound))
+
+    result = batch_sorted_tamp(problem, BaselineScorer(), refine, k=100, timeout=timeout)
+    return {
+        "task": task,
+        "seed": seed,
+        "status": result.status,
+        "planning_seconds": result.total_seconds,
+        "wall_seconds": time.perf_counter() - start,
+        "false_positives": result.false_positives,
+        "attempts": [
+            {"length": len(a.skeleton), "feasible": a.feasible, "seconds": a.seconds, "reason": a.reason}
+            for a in result.attempts
+        ],
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--problems", type=int, default=20)
+    parser.add_argument("--timeout", type=float, default=300.0)
+    parser.add_argument("--tasks", nargs="*", default=list(TASKS))
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--out", default="outputs/bench_tamp")
+    args = parser.parse_args()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    results_file = out / "results.jsonl"
+    done = {}
+    if results_file.exists():
+        for line in results_file.read_text().splitlines():
+            if line.strip():
+                row = json.loads(line)
+                done[(row["task"], row["seed"])] = row
+    jobs = [(t, s, args.timeout) for t in args.tasks for s in range(args.problems) if (t, s) not in done]
+    print(f"{len(done)} problems already done, {len(jobs)} to run")
+    with multiprocessing.get_context("spawn").Pool(args.workers) as pool, results_file.open("a") as sink:
+        for row in pool.imap_unordered(run_one, jobs):
+            done[(row["task"], row["seed"])] = row
+            sink.write(json.dumps(row) + "\n")
+            sink.flush()
+            print(
+                f"{row['task']:22s} seed {row['seed']:3d}: {row['status']:9s} {row['planning_seconds']:6.1f} s, "
+                f"{len(row['attempts'])} refined",
+                flush=True,
+            )  # type: ignore[arg-type]
+    print(f"\n{'task':22s} {'solved':>8s} {'median plan s':>14s} {'feasible skel s':>16s} {'infeasible skel s':>18s}")
+    for task in args.tasks:
+        rows = [r for (t, _), r in done.items() if t == task and r["seed"] < args.problems]  # type: ignore[operator]
+        if not rows:
+            continue
+        solved = [r for r in rows if r["status"] == "solved"]
+        feasible = [a["seconds"] for r in rows for a in r["attempts"] if a["feasible"]]  # type: ignore[attr-defined]
+        infeasible = [a["seconds"] for r in rows for a in r["attempts"] if not a["feasible"]]  # type: ignore[attr-defined]
+
+        def med(values: list[float]) -> str:
+            return f"{statistics.median(values):.2f} (n={len(values)})" if values else "-"
+
+        plan_times = [r["planning_seconds"] for r in solved]
+        print(
+            f"{task:22s} {len(solved):3d}/{len(rows):<4d} {med(plan_times):>14s} {med(feasible):>16s} "  # type: ignore[arg-type]
+            f"{med(infeasible):>18s}"
+        )
+
+
+if __name__ == "__main__":
+    main()

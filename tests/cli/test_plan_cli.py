@@ -1,0 +1,74 @@
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from PIL import Image
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def _pigi(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "pigi_sapien.cli.main", *args], capture_output=True, text=True, cwd=REPO, timeout=600
+    )
+
+
+@pytest.fixture(scope="module")
+def solved(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("plan") / "pick2"
+    result = _pigi(
+        "plan", "tasks/one_fridge_table_pick.yaml", "--seed", "2", "-k", "10", "--timeout", "200", "--out", str(out)
+    )
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "solved" in result.stdout and "false positives" in result.stdout
+    return out
+
+
+def test_plan_writes_solution_trajectory_and_gif(solved: Path) -> None:
+    plan = json.loads((solved / "plan.json").read_text())
+    assert plan["status"] == "solved"
+    assert plan["attempts"][-1]["feasible"] and plan["skeleton"]["tuples"][-1][0] == "pick"
+    assert all(a["failure"] for a in plan["attempts"][:-1])  # every false positive says why it failed
+    trajectory = json.loads((solved / "trajectory.json").read_text())
+    assert trajectory["duration"] > 0 and len(trajectory["joint_names"]) == 15
+    assert {"move", "approach"} <= {s["kind"] for s in trajectory["segments"]}
+    gif = Image.open(solved / "solution.gif")
+    assert gif.n_frames > 10
+    for name in ("spec.json", "problem.json"):
+        assert (solved / name).is_file()
+
+
+def test_oracle_refines_only_the_known_feasible_skeleton(solved: Path, tmp_path: Path) -> None:
+    out = tmp_path / "oracle"
+    result = _pigi(
+        "plan",
+        "tasks/one_fridge_table_pick.yaml",
+        "--seed",
+        "2",
+        "--planner",
+        "oracle",
+        "--oracle",
+        str(solved / "plan.json"),
+        "-k",
+        "10",
+        "--no-gif",
+        "--out",
+        str(out),
+    )
+    plan = json.loads((out / "plan.json").read_text())
+    assert result.returncode == 0 and len(plan["attempts"]) == 1 and plan["false_positives"] == 0
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--planner", "pigi9"], "unknown planner"),
+        (["--planner", "oracle"], "needs --oracle"),
+        (["-k", "0"], "-k must be at least 1"),
+    ],
+)
+def test_bad_plan_arguments_exit_2(tmp_path: Path, args: list[str], message: str) -> None:
+    result = _pigi("plan", "tasks/one_fridge_table_pick.yaml", *args, "--out", str(tmp_path / "o"))
+    assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr
