@@ -9,6 +9,7 @@ from pigi_sapien.errors import PigiError
 from pigi_sapien.paths import PARTNET_ASSETS_DIR, REPO_DIR, TASKS_DIR
 
 DEMO_TASK = TASKS_DIR / "two_fridge_in.yaml"
+DEMO_SEED = 0
 
 
 def _cmd_render(args: argparse.Namespace) -> int:
@@ -24,9 +25,14 @@ def _cmd_render(args: argparse.Namespace) -> int:
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
-    args.task, args.seed = str(DEMO_TASK), args.seed
-    args.out = args.out or str(REPO_DIR / "outputs" / "demo")
-    return _cmd_render(args)
+    """Render the default two_fridge_in scene, then plan it with the Baseline planner."""
+    out = Path(args.out or REPO_DIR / "outputs" / "demo")
+    render = argparse.Namespace(task=str(DEMO_TASK), seed=args.seed, out=str(out / "scene"))
+    _cmd_render(render)
+    plan = argparse.Namespace(task=str(DEMO_TASK), seed=args.seed, planner="baseline", oracle=None, k=100,
+                              timeout=args.timeout, threshold="paper", skeleton_seconds=40.0, no_gif=False,
+                              out=str(out / "plan"))
+    return _cmd_plan(plan)
 
 
 def _cmd_skeletons(args: argparse.Namespace) -> int:
@@ -128,8 +134,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="output folder (replaced atomically)")
     p.set_defaults(func=_cmd_render)
 
-    p = sub.add_parser("demo", help="render the default two_fridge_in scene into outputs/demo")
-    p.add_argument("--seed", type=int, default=0)
+    p = sub.add_parser("demo", help="render and plan the default two_fridge_in scene into outputs/demo")
+    p.add_argument("--seed", type=int, default=DEMO_SEED)
+    p.add_argument("--timeout", type=float, default=300.0)
     p.add_argument("--out", default=None)
     p.set_defaults(func=_cmd_demo)
 
