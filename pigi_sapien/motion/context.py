@@ -49,6 +49,9 @@ class Context:
 
     def restore(self, snap: Snapshot) -> None:
         for name, pose in snap.actor_poses.items():
+            # Only the held food is kinematic (it follows the gripper); everything else obeys physics.
+            body = self.built.actors[name].find_component_by_type(sapien.physx.PhysxRigidDynamicComponent)
+            body.set_kinematic(snap.held is not None and snap.held.food == name)
             self.set_actor_pose(name, pose)
         for name, q in snap.qpos.items():
             self.set_articulation(name, q)
@@ -64,8 +67,9 @@ class Context:
         actor = self.built.actors[name]
         actor.set_pose(pose)
         body = actor.find_component_by_type(sapien.physx.PhysxRigidDynamicComponent)
-        body.set_linear_velocity([0.0, 0.0, 0.0])
-        body.set_angular_velocity([0.0, 0.0, 0.0])
+        if not body.kinematic:
+            body.set_linear_velocity([0.0, 0.0, 0.0])
+            body.set_angular_velocity([0.0, 0.0, 0.0])
 
     def set_articulation(self, name: str, q: np.ndarray) -> None:
         art = self.built.articulations[name]

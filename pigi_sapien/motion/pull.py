@@ -113,7 +113,7 @@ def bind_pull(ctx: Context, fridge: str, door_name: str, samples: int = 6) -> Bi
     for _ in range(samples):
         ctx.samples += 1
         swing = math.copysign(min(abs(limit - start), MAX_SWING), limit - start)
-        goal = start + float(ctx.rng.uniform(0.5, 1.0)) * swing
+        goal = start + float(ctx.rng.uniform(0.7, 1.0)) * swing  # wide: a half-open door still blocks the arm
         middle = door.handle((start + goal) / 2)
         n = door.normal(start)
         base = sample_base(middle, math.atan2(-n[1], -n[0]), ctx.rng, near=0.5, far=0.85)
