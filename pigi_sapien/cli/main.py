@@ -29,9 +29,18 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     out = Path(args.out or REPO_DIR / "outputs" / "demo")
     render = argparse.Namespace(task=str(DEMO_TASK), seed=args.seed, out=str(out / "scene"))
     _cmd_render(render)
-    plan = argparse.Namespace(task=str(DEMO_TASK), seed=args.seed, planner="baseline", oracle=None, k=100,
-                              timeout=args.timeout, threshold="paper", skeleton_seconds=40.0, no_gif=False,
-                              out=str(out / "plan"))
+    plan = argparse.Namespace(
+        task=str(DEMO_TASK),
+        seed=args.seed,
+        planner="baseline",
+        oracle=None,
+        k=100,
+        timeout=args.timeout,
+        threshold="paper",
+        skeleton_seconds=40.0,
+        no_gif=False,
+        out=str(out / "plan"),
+    )
     return _cmd_plan(plan)
 
 

@@ -53,6 +53,7 @@ def solve_ik(
     ignore_held: bool = False,
     tolerate: Callable[[Collision], bool] | None = None,
     position_tolerance: float = POSITION_TOLERANCE,
+    angle_tolerance: float = ANGLE_TOLERANCE,
 ) -> IKResult:
     """A collision-free configuration putting the gripper at `target`, moving only `free_joints`.
 
@@ -79,7 +80,7 @@ def solve_ik(
             init[arm] = rng.uniform(lo[arm], hi[arm])
         q, _, _ = planner.pinocchio_model.compute_IK_CLIK_JL(planner.move_group_link_id, goal, init, lo, hi)
         position, angle = _pose_error(world.end_effector_pose(q), target)
-        if position > position_tolerance or angle > ANGLE_TOLERANCE:
+        if position > position_tolerance or angle > angle_tolerance:
             if best.reason == "unreachable":
                 best.error = min(best.error, position)
             continue

@@ -29,6 +29,8 @@ ARC_STEP = 0.1  # radians of door angle between IK solutions
 PREGRASP = 0.1
 HOLD_TOLERANCE = 0.03  # radians a released door may drift
 HANDLE_TOLERANCE = 0.01  # metres: fingers closing around a bar handle absorb this much
+HANDLE_ANGLE_TOLERANCE = 0.12  # radians, likewise
+RELEASE = 0.06  # metres the gripper backs off the handle after the pull
 MAX_SWING = 1.6  # radians one pull turns a door, base fixed
 
 
@@ -78,6 +80,21 @@ def _holding(door: DoorFrame):  # type: ignore[no-untyped-def]
     return tolerate
 
 
+def _handle_ik(ctx: Context, door: DoorFrame, target: sapien.Pose, seed: np.ndarray, tries: int) -> IKResult:
+    """IK for the gripper on the handle: the fingers may touch the door, and a bar grasp absorbs 1 cm and 0.12 rad."""
+    return solve_ik(
+        ctx.world,
+        target,
+        seed,
+        ctx.rng,
+        free_joints=ARM,
+        tries=tries,
+        tolerate=_holding(door),
+        position_tolerance=HANDLE_TOLERANCE,
+        angle_tolerance=HANDLE_ANGLE_TOLERANCE,
+    )
+
+
 def _arc(
     ctx: Context, door: DoorFrame, seed: np.ndarray, start: float, goal: float
 ) -> tuple[np.ndarray | None, IKResult | None]:
@@ -90,9 +107,7 @@ def _arc(
         if blocked:
             # The door itself would swing into something: no arm motion can fix that.
             return None, IKResult(None, "collision", [Collision(door.name, b) for b in blocked])
-        result = solve_ik(
-            ctx.world, door.grasp(float(angle)), path[-1], ctx.rng, free_joints=ARM, tries=2, tolerate=_holding(door)
-        )
+        result = _handle_ik(ctx, door, door.grasp(float(angle)), path[-1], tries=3)
         if result.q is None:
             return None, result
         if np.max(np.abs(result.q - path[-1])) > 0.6:
@@ -101,7 +116,7 @@ def _arc(
     return np.array(path), None
 
 
-def bind_pull(ctx: Context, fridge: str, door_name: str, samples: int = 6) -> Binding | Failure:
+def bind_pull(ctx: Context, fridge: str, door_name: str, samples: int = 10) -> Binding | Failure:
     door = DoorFrame(ctx, fridge, door_name)
     art = ctx.built.articulations[fridge]
     start = float(art.get_qpos()[door.index])
@@ -119,16 +134,7 @@ def bind_pull(ctx: Context, fridge: str, door_name: str, samples: int = 6) -> Bi
         base = sample_base(middle, math.atan2(-n[1], -n[0]), ctx.rng, near=0.5, far=0.85)
         seed = seed_at_base(ctx.world.joint_names, ctx.q, base)
         _set_door(ctx, door, start)
-        at = solve_ik(
-            ctx.world,
-            door.grasp(start),
-            seed,
-            ctx.rng,
-            free_joints=ARM,
-            tries=4,
-            tolerate=_holding(door),
-            position_tolerance=HANDLE_TOLERANCE,
-        )
+        at = _handle_ik(ctx, door, door.grasp(start), seed, tries=4)
         if at.q is None:
             failures.append(at)
             continue
@@ -142,7 +148,15 @@ def bind_pull(ctx: Context, fridge: str, door_name: str, samples: int = 6) -> Bi
             if why is not None:
                 failures.append(why)
             continue
-        away = solve_ik(ctx.world, offset(door.grasp(goal), PREGRASP), arc[-1], ctx.rng, free_joints=ARM, tries=2)
+        away = solve_ik(
+            ctx.world,
+            offset(door.grasp(goal), RELEASE),
+            arc[-1],
+            ctx.rng,
+            free_joints=ARM,
+            tries=3,
+            angle_tolerance=HANDLE_ANGLE_TOLERANCE,
+        )
         retreat = straight_path(ctx.world, arc[-1], away.q, tolerate=_holding(door))[0] if away.q is not None else None
         _set_door(ctx, door, start)
         move = plan_path(ctx.world, ctx.q, pre.q)

@@ -18,6 +18,7 @@ from pigi_sapien.robot.fetch import TUCKED_ARM
 from pigi_sapien.world.spec import CameraSpec, GoalSpec, ModelRef, ObjectSpec, Pose, RobotSpec, SceneSpec
 
 TABLE_GAP = 0.35
+FRIDGE_REACH = 0.6  # food in a fridge sits in the front 60% of its compartment, within an arm's reach
 Rect = tuple[np.ndarray, np.ndarray]
 # (table name, top lo xy, top hi xy, top z, footprints of the fridges on it)
 TableTop = tuple[str, np.ndarray, np.ndarray, float, list[Rect]]
@@ -153,12 +154,13 @@ class _Sampler:
             for space in g.spaces:
                 floor = next(s for s in g.surfaces if s.space == space.name)
                 height = space.box.size[2]
+                floor_lo, floor_hi = _front_part(np.array(floor.lo), np.array(floor.hi), g.front, FRIDGE_REACH)
                 for _ in range(int(self.rng.integers(scene.foods_per_fridge[0], scene.foods_per_fridge[1] + 1))):
                     self.place_food(
                         foods,
                         f"{fname}:{space.name}",
-                        np.array(floor.lo),
-                        np.array(floor.hi),
+                        floor_lo,
+                        floor_hi,
                         pose.p[2] + floor.z,
                         (np.array(pose.p[:2]), yaw),
                         height - 0.015,
@@ -216,6 +218,20 @@ class _Sampler:
         cx = (tops[0][1][0] + tops[-1][2][0]) / 2
         eye = (cx + c.eye_offset[0], c.eye_offset[1], c.eye_offset[2])
         return CameraSpec(eye, (cx, 0.0, c.target_height), c.width, c.height, c.fovy_deg, c.crop_size)
+
+
+def _front_part(lo: np.ndarray, hi: np.ndarray, front: tuple[float, float, float] | None, keep: float) -> Rect:
+    """The part of a floor rectangle (model frame) nearest the fridge's front, `keep` of its depth."""
+    if front is None:
+        return lo, hi
+    axis = int(np.argmax(np.abs(front[:2])))
+    depth = hi[axis] - lo[axis]
+    lo, hi = lo.copy(), hi.copy()
+    if front[axis] > 0:
+        lo[axis] = hi[axis] - keep * depth
+    else:
+        hi[axis] = lo[axis] + keep * depth
+    return lo, hi
 
 
 def _free_rects(lo: np.ndarray, hi: np.ndarray, blocked: list[Rect]) -> list[Rect]:
