@@ -119,6 +119,11 @@ def sample_plan(
     return _bound(skeleton, manipulations, bindings)
 
 
+def bound_name(symbol: str) -> str:
+    """`?p1` bound becomes `p1*`: starred, so it never reads like an initial value (`p1` is a food's pose)."""
+    return f"{symbol[1:]}*"
+
+
 def _bound(skeleton: Skeleton, manipulations: list[int], bindings: list[Binding]) -> BoundPlan:
     """Name every free parameter after the value bound to it (moves take their target from the next manipulation)."""
     values: dict[str, list[float]] = {}
@@ -131,7 +136,9 @@ def _bound(skeleton: Skeleton, manipulations: list[int], bindings: list[Binding]
                 roles.setdefault(symbol[1], symbol)
         for role, symbol in roles.items():
             if role in binding.values and is_free(symbol):
-                values[symbol[1:]] = binding.values[role]
+                values[bound_name(symbol)] = binding.values[role]
         segments += binding.segments
-    actions = [Action(a.name, a.objects, tuple(v[1:] if is_free(v) else v for v in a.values)) for a in skeleton.actions]
+    actions = [
+        Action(a.name, a.objects, tuple(bound_name(v) if is_free(v) else v for v in a.values)) for a in skeleton.actions
+    ]
     return BoundPlan(skeleton, actions, values, segments)

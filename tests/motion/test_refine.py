@@ -37,11 +37,12 @@ def test_closed_door_skeleton_fails_and_the_door_skeleton_binds() -> None:
     assert failed.reason.startswith("collision with fridge1:door1") and failed.action_index == 1
     bound = sample_plan(ctx, problem, with_door, Budget(seconds=60))
     assert isinstance(bound, BoundPlan), bound
-    assert {"q1", "a1", "q2", "g2"} <= set(bound.values)
+    assert {"q1*", "a1*", "q2*", "g2*"} <= set(bound.values)
+    assert [str(a) for a in bound.actions][1] == "pull_open(fridge1:door1; a0, a1*, q1*, g1*, t1*)"
     # The door really is open in the simulation, at the bound angle, and the food is in hand.
     door = DoorFrame(ctx, "fridge1", "door1")
     angle = float(realised.built.articulations["fridge1"].get_qpos()[door.index])
-    assert angle == pytest.approx(bound.values["a1"][0], abs=0.03)
+    assert angle == pytest.approx(bound.values["a1*"][0], abs=0.03)
     assert ctx.held is not None and ctx.held.food == realised.spec.goal.object
     timed = time_plan(bound)
     starts = [s.start for s in timed]
