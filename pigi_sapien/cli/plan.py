@@ -2,9 +2,6 @@
 
 import json
 import logging
-import os
-import shutil
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, cast
@@ -19,6 +16,7 @@ from pigi_sapien.errors import PigiError
 from pigi_sapien.motion.context import Context
 from pigi_sapien.motion.refine import BoundPlan, Budget, sample_plan
 from pigi_sapien.motion.solution import TimedSegment, time_plan, to_json
+from pigi_sapien.output_dir import atomic_output_dir
 from pigi_sapien.planning.scorers import BaselineScorer, OracleScorer, Scorer, ThresholdRule
 from pigi_sapien.planning.tamp import TampResult, batch_sorted_tamp
 from pigi_sapien.world.builder import build_scene
@@ -73,9 +71,7 @@ def plan_problem(config: TaskConfig, seed: int, options: PlanOptions, out: Path)
 def _write(
     out: Path, spec_json: str, problem_json: str, result: TampResult[BoundPlan], ctx: Context, options: PlanOptions
 ) -> None:
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}-"))
-    try:
+    with atomic_output_dir(out) as tmp:
         (tmp / "spec.json").write_text(spec_json + "\n")
         (tmp / "problem.json").write_text(problem_json + "\n")
         summary = {
@@ -111,16 +107,6 @@ def _write(
             if options.gif:
                 _gif(tmp / "solution.gif", spec_json, plan, timed, ctx)
         (tmp / "plan.json").write_text(json.dumps(summary, indent=1) + "\n")
-        if out.exists():
-            old = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}-old-"))
-            os.replace(out, old / "old")
-            os.replace(tmp, out)
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.replace(tmp, out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
 
 
 def _gif(path: Path, spec_json: str, plan: BoundPlan, timed: list[TimedSegment], ctx: Context) -> None:

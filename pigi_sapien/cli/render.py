@@ -2,15 +2,13 @@
 
 import json
 import logging
-import os
-import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
 from PIL import Image
 
 from pigi_sapien.config.task import TaskConfig
+from pigi_sapien.output_dir import atomic_output_dir
 from pigi_sapien.world.camera import add_camera, take_picture
 from pigi_sapien.world.crops import object_crops, segmentation_image
 from pigi_sapien.world.realise import realise
@@ -29,9 +27,7 @@ def render_scene(config: TaskConfig, seed: int, out: Path) -> dict[str, object]:
     camera = add_camera(built, spec.camera)
     picture = take_picture(built, camera)
     crops = object_crops(built, picture, spec.camera.crop_size)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}-"))
-    try:
+    with atomic_output_dir(out) as tmp:
         Image.fromarray(picture.rgb).save(tmp / "scene.png")
         Image.fromarray(segmentation_image(built, picture)).save(tmp / "segmentation.png")
         np.save(tmp / "segmentation.npy", picture.segmentation.astype(np.int32))
@@ -48,16 +44,6 @@ def render_scene(config: TaskConfig, seed: int, out: Path) -> dict[str, object]:
         }
         (tmp / "segments.json").write_text(json.dumps(segments, indent=1) + "\n")
         (tmp / "spec.json").write_text(spec.to_json() + "\n")
-        if out.exists():
-            backup = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}-old-"))
-            os.replace(out, backup / "old")
-            os.replace(tmp, out)
-            shutil.rmtree(backup, ignore_errors=True)
-        else:
-            os.replace(tmp, out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
     summary = {
         "out": str(out),
         "objects": len(spec.objects),

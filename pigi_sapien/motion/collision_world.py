@@ -175,17 +175,3 @@ class CollisionWorld:
         model.compute_forward_kinematics(np.asarray(q, dtype=np.float64))
         pose = model.get_link_pose(self.planner.move_group_link_id)
         return sapien.Pose(pose[:3], pose[3:])
-
-
-def _local_points(entity: sapien.Entity) -> np.ndarray:
-    """Collision vertices of an entity in its own frame."""
-    points = []
-    for component in entity.components:
-        if not isinstance(component, sapien.physx.PhysxRigidBaseComponent):
-            continue
-        for shape in component.get_collision_shapes():
-            local = shape.get_local_pose().to_transformation_matrix()
-            if isinstance(shape, sapien.physx.PhysxCollisionShapeConvexMesh):
-                v = np.asarray(shape.get_vertices()) * np.asarray(shape.get_scale())
-                points.append(v @ local[:3, :3].T + local[:3, 3])
-    return np.concatenate(points) if points else np.zeros((1, 3))

@@ -27,14 +27,15 @@ class Crop:
     window: tuple[int, int, int, int]  # u0, v0, u1, v1 in the scene picture
 
 
-def entity_points(entity: sapien.Entity) -> np.ndarray:
-    """World-frame vertices of an entity's collision shapes (boxes as their corners)."""
+def entity_points(entity: sapien.Entity, local: bool = False) -> np.ndarray:
+    """Vertices of an entity's collision shapes (boxes as their corners), in the world frame or,
+    with `local`, in the entity's own frame."""
     points = []
     for component in entity.components:
         if not isinstance(component, sapien.physx.PhysxRigidBaseComponent):
             continue
         for shape in component.get_collision_shapes():
-            local = shape.get_local_pose().to_transformation_matrix()
+            shape_pose = shape.get_local_pose().to_transformation_matrix()
             if isinstance(shape, sapien.physx.PhysxCollisionShapeConvexMesh):
                 v = np.asarray(shape.get_vertices()) * np.asarray(shape.get_scale())
             elif isinstance(shape, sapien.physx.PhysxCollisionShapeBox):
@@ -42,8 +43,8 @@ def entity_points(entity: sapien.Entity) -> np.ndarray:
                 v = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * h
             else:
                 continue
-            world = entity.pose.to_transformation_matrix() @ local
-            points.append(v @ world[:3, :3].T + world[:3, 3])
+            frame = shape_pose if local else entity.pose.to_transformation_matrix() @ shape_pose
+            points.append(v @ frame[:3, :3].T + frame[:3, 3])
     return np.concatenate(points) if points else np.zeros((0, 3))
 
 
