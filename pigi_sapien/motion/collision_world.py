@@ -1,11 +1,13 @@
 """Fetch's planning model (mplib) kept in sync with a SAPIEN scene, with every body a named obstacle.
 
-Each collision shape of every scene object becomes an FCL object named `<object>/<i>`, so a collision
-can be reported as "collision with fridge1:door1". Doors are synced at their current angles.
+Each collision shape of every scene object is an FCL object owned by its object's name, so a collision
+can be reported as "collision with fridge1:door1". Doors are synced at their current angles. Checks run
+FCL's narrow phase on the pairs whose bounding spheres meet (`shapes.py`), with mplib's model placing
+the robot's shapes and its SRDF choosing the self-collision pairs.
 
-A held object leaves the obstacles and is checked here, shape by shape with FCL, at the pose forward
-kinematics gives it: mplib 0.1.1 checks its own "attached tool" only against point clouds, never
-against named objects (PlanningWorld::collideWithOthers), so it cannot be used for this.
+A held object leaves the obstacles and is checked shape by shape at the pose forward kinematics gives
+it. (mplib 0.1.1 checks its own "attached tool" only against point clouds, never against named
+objects, PlanningWorld::collideWithOthers, so that could not be used.)
 """
 
 from dataclasses import dataclass
@@ -16,6 +18,7 @@ import numpy as np
 import sapien
 from mplib.pymp.collision_detection import fcl
 
+from pigi_sapien.motion.shapes import Obstacles, RobotShapes, collide, local_sphere, pose_vector
 from pigi_sapien.robot.fetch import END_EFFECTOR, fetch_files
 from pigi_sapien.world.builder import BuiltScene
 
@@ -27,19 +30,33 @@ def _planner() -> mplib.Planner:
     return mplib.Planner(urdf=str(files.planning_urdf), srdf=str(files.srdf), move_group=END_EFFECTOR)
 
 
-def _geometries(entity: sapien.Entity) -> list[tuple[fcl.CollisionGeometry, sapien.Pose]]:
-    out: list[tuple[fcl.CollisionGeometry, sapien.Pose]] = []
+@dataclass(frozen=True)
+class _Piece:
+    """One collision shape of a scene entity, in the entity's frame."""
+
+    geometry: fcl.CollisionGeometry
+    local_pose: sapien.Pose
+    centre: np.ndarray  # bounding-sphere centre in the shape's frame
+    radius: float
+
+
+def _pieces(entity: sapien.Entity) -> list[_Piece]:
+    out: list[_Piece] = []
     for component in entity.components:
         if not isinstance(component, sapien.physx.PhysxRigidBaseComponent):
             continue
         for shape in component.get_collision_shapes():
-            pose = entity.pose * shape.get_local_pose()
+            geometry: fcl.CollisionGeometry
             if isinstance(shape, sapien.physx.PhysxCollisionShapeConvexMesh):
                 vertices = (np.asarray(shape.get_vertices()) * np.asarray(shape.get_scale())).astype(np.float64)
                 faces = np.asarray(shape.get_triangles()).astype(np.int32)
-                out.append((fcl.Convex(vertices, faces), pose))
+                geometry = fcl.Convex(vertices, faces)
             elif isinstance(shape, sapien.physx.PhysxCollisionShapeBox):
-                out.append((fcl.Box(2 * np.asarray(shape.get_half_size(), dtype=np.float64)), pose))
+                geometry = fcl.Box(2 * np.asarray(shape.get_half_size(), dtype=np.float64))
+            else:
+                continue
+            centre, radius = local_sphere(geometry)
+            out.append(_Piece(geometry, shape.get_local_pose(), centre, radius))
     return out
 
 
@@ -49,20 +66,51 @@ class Collision:
     obstacle: str  # scene object name ("fridge1:door1"), "self", or "held:<food>"
 
 
+@dataclass
+class _Placed:
+    """A piece at its current world pose."""
+
+    object: fcl.CollisionObject
+    centre: np.ndarray
+    radius: float
+
+
+def _place(piece: _Piece, pose: sapien.Pose) -> _Placed:
+    world = pose * piece.local_pose
+    centre = world.to_transformation_matrix()[:3, :3] @ piece.centre + np.asarray(world.p)
+    return _Placed(fcl.CollisionObject(piece.geometry, world.p, world.q), centre, piece.radius)
+
+
+# Links rigidly attached to gripper_link (wrist_roll_link -> gripper_axis (fixed) -> gripper_link -> fingers,
+# which do not move while planning): the "hand" that can be checked at a gripper pose without any IK.
+HAND_LINKS = ("wrist_roll_link", "gripper_link", "l_gripper_finger_link", "r_gripper_finger_link")
+# Links placed by the base and torso alone (not the arm): the body that must fit where a base is sampled.
+BODY_LINKS = (
+    "base_link", "estop_link", "l_wheel_link", "laser_link", "r_wheel_link", "torso_fixed_link",
+    "torso_lift_link", "bellows_link2", "head_pan_link", "head_tilt_link",
+)  # fmt: skip
+
+
+def _ignored(name: str, ignore: tuple[str, ...]) -> bool:
+    return any(name.startswith(i) for i in ignore)
+
+
 class CollisionWorld:
     def __init__(self, built: BuiltScene) -> None:
         self.built = built
         self.planner = _planner()
-        self.world = self.planner.planning_world
-        for name in list(self.world.get_normal_object_names()):
-            self.world.remove_normal_object(name)
+        self.robot = RobotShapes(self.planner.robot)
         self.joint_names: list[str] = list(self.planner.user_joint_names)
         sapien_names = [j.name for j in built.robot.active_joints]
         self._to_mplib = np.array([sapien_names.index(n) for n in self.joint_names])
-        self._shape_names: dict[str, list[str]] = {}
-        self._objects: dict[str, list[fcl.CollisionObject]] = {}
+        # Geometry is built once per entity; syncing only moves it.
+        self._pieces = {name: [_pieces(e) for e in entities] for name, entities in built.segments.items()}
+        self._placed: dict[str, list[_Placed]] = {}
+        self.obstacles = Obstacles.empty()
         self.held: str | None = None
-        self._held_shapes: list[tuple[fcl.CollisionObject, np.ndarray]] = []  # object, pose in gripper (4x4)
+        self._held: list[tuple[_Piece, fcl.CollisionObject, np.ndarray]] = []  # piece, object, pose in gripper
+        self._hand = self._hand_model(self.from_sapien(built.robot.get_qpos()))
+        self._body = np.array([link in BODY_LINKS for link in self.robot.links])
         self.sync()
 
     # --- joint orders ---------------------------------------------------------------------------------
@@ -79,24 +127,23 @@ class CollisionWorld:
 
     # --- obstacles ------------------------------------------------------------------------------------
     def sync(self, names: list[str] | None = None) -> None:
-        """Copy the current poses (and door angles) of some or all scene objects into the planner."""
+        """Copy the current poses (and door angles) of some or all scene objects into the checker."""
         for name in names if names is not None else list(self.built.segments):
-            for old in self._shape_names.pop(name, []):
-                self.world.remove_normal_object(old)
-            self._objects.pop(name, None)
+            self._placed.pop(name, None)
             if name == self.held:
                 continue
-            shapes: list[str] = []
-            objects: list[fcl.CollisionObject] = []
-            for entity in self.built.segments[name]:
-                for geometry, pose in _geometries(entity):
-                    shape_name = f"{name}/{len(shapes)}"
-                    obj = fcl.CollisionObject(geometry, pose.p, pose.q)
-                    self.world.set_normal_object(shape_name, obj)
-                    shapes.append(shape_name)
-                    objects.append(obj)
-            self._shape_names[name] = shapes
-            self._objects[name] = objects
+            self._placed[name] = [
+                _place(piece, entity.pose)
+                for entity, pieces in zip(self.built.segments[name], self._pieces[name], strict=True)
+                for piece in pieces
+            ]
+        items = [(name, placed) for name, pieces in self._placed.items() for placed in pieces]
+        self.obstacles = Obstacles(
+            [p.object for _, p in items],
+            [name for name, _ in items],
+            np.array([p.centre for _, p in items]).reshape(-1, 3),
+            np.array([p.radius for _, p in items]),
+        )
 
     def sync_object(self, name: str) -> None:
         """Re-sync an object and, for a fridge part, every segment of that fridge."""
@@ -107,17 +154,16 @@ class CollisionWorld:
         """Hold `food`: it leaves the obstacles and moves with the gripper (`grasp_in_object` fixed)."""
         self.held = food
         self.sync([food])
-        gripper_in_world = self.built.actors[food].pose * grasp_in_object
-        world_to_gripper = gripper_in_world.inv()
-        self._held_shapes = [
-            (fcl.CollisionObject(geometry, pose.p, pose.q), (world_to_gripper * pose).to_transformation_matrix())
-            for entity in self.built.segments[food]
-            for geometry, pose in _geometries(entity)
-        ]
+        world_to_gripper = (self.built.actors[food].pose * grasp_in_object).inv()
+        self._held = []
+        for entity, pieces in zip(self.built.segments[food], self._pieces[food], strict=True):
+            for piece in pieces:
+                in_gripper = (world_to_gripper * entity.pose * piece.local_pose).to_transformation_matrix()
+                self._held.append((piece, _place(piece, entity.pose).object, in_gripper))
 
     def detach(self) -> None:
         food, self.held = self.held, None
-        self._held_shapes = []
+        self._held = []
         if food is not None:
             self.sync([food])
 
@@ -127,48 +173,88 @@ class CollisionWorld:
 
         Obstacles whose names start with an entry of `ignore` do not count; with `ignore_held`, contacts
         of the held object do not count either (it may touch its support while being lifted)."""
-        self.world.set_qpos_all(np.asarray(q, dtype=np.float64)[self.planner.move_group_joint_indices])
-        self.planner.robot.set_qpos(np.asarray(q, dtype=np.float64), True)
-        found: dict[tuple[str, str], Collision] = {}
-        for result in self.world.collide_full():
-            if result.collision_type == "self":
-                key = (result.link_name1, "self")
-            else:
-                other = result.object_name2 or result.link_name2
-                key = (result.link_name1, other.split("/")[0] if other else "unknown")
-            if not any(key[1].startswith(i) for i in ignore):
-                found[key] = Collision(*key)
+        centres = self.robot.place(q)
+        found = {(link, "self"): Collision(link, "self") for link in self.robot.self_contacts(centres)}
+        for link, owner in self.robot.contacts(centres, self.obstacles):
+            if not _ignored(owner, ignore):
+                found[(link, owner)] = Collision(link, owner)
         if self.held is not None and not ignore_held:
             for collision in self._held_collisions(q):
-                if not any(collision.obstacle.startswith(i) for i in ignore):
+                if not _ignored(collision.obstacle, ignore):
                     found[(collision.robot_link, collision.obstacle)] = collision
         return list(found.values())
+
+    def body_collisions(self, q: np.ndarray) -> list[str]:
+        """Scene objects the robot's body (base, torso, head; not the arm) touches at q: a base sample
+        that fails this needs no IK."""
+        centres = self.robot.place(q)
+        return sorted({owner for _, owner in self.robot.contacts(centres, self.obstacles, self._body)})
 
     def object_collisions(self, name: str) -> list[str]:
         """Other scene objects that object `name` (e.g. a door being swung) intersects now.
 
         Parts of the same fridge are skipped: a door always touches its own body at the hinge."""
-        request = fcl.CollisionRequest()
-        mine = self._objects.get(name, [])
         family = name.split(":")[0]
-        return [
-            other
-            for other, objects in self._objects.items()
-            if other.split(":")[0] != family
-            and any(fcl.collide(a, b, request).is_collision() for a in mine for b in objects)
-        ]
+        hits: set[str] = set()
+        for mine in self._placed.get(name, []):
+            for k in self.obstacles.near(mine.centre, mine.radius):
+                owner = self.obstacles.owners[k]
+                if owner.split(":")[0] == family or owner in hits:
+                    continue
+                if collide(mine.object, self.obstacles.objects[k]):
+                    hits.add(owner)
+        return sorted(hits)
 
     def _held_collisions(self, q: np.ndarray) -> list[Collision]:
         gripper = self.end_effector_pose(q).to_transformation_matrix()
-        request = fcl.CollisionRequest()
-        hits: list[Collision] = []
-        for obj, in_gripper in self._held_shapes:
+        hits: set[str] = set()
+        for piece, obj, in_gripper in self._held:
             m = gripper @ in_gripper
-            obj.set_transformation(np.asarray([*m[:3, 3], *sapien.Pose(m).q], dtype=np.float64))
-        for name, objects in self._objects.items():
-            if any(fcl.collide(h, o, request).is_collision() for h, _ in self._held_shapes for o in objects):
-                hits.append(Collision(f"held:{self.held}", name))
-        return hits
+            obj.set_transformation(pose_vector(sapien.Pose(m)))
+            for k in self.obstacles.near(m[:3, :3] @ piece.centre + m[:3, 3], piece.radius):
+                owner = self.obstacles.owners[k]
+                if owner not in hits and collide(obj, self.obstacles.objects[k]):
+                    hits.add(owner)
+        return [Collision(f"held:{self.held}", owner) for owner in sorted(hits)]
+
+    def _hand_model(self, q: np.ndarray) -> list[tuple[str, _Piece, fcl.CollisionObject]]:
+        """The hand's shapes as pieces in the gripper frame (link, piece, a movable FCL object)."""
+        self.robot.place(q)
+        to_gripper = self.end_effector_pose(q).inv().to_transformation_matrix()
+        out = []
+        for link, obj, centre, radius in zip(
+            self.robot.links, self.robot.objects, self.robot.local_centres, self.robot.radii, strict=True
+        ):
+            if link in HAND_LINKS:
+                m = np.eye(4)
+                m[:3, :3], m[:3, 3] = obj.get_rotation(), obj.get_translation()
+                piece = _Piece(obj.get_collision_geometry(), sapien.Pose(to_gripper @ m), centre, float(radius))
+                out.append((link, piece, fcl.CollisionObject(piece.geometry, np.zeros(3), np.array([1.0, 0, 0, 0]))))
+        return out
+
+    def hand_collisions(self, gripper: sapien.Pose, ignore: tuple[str, ...] = (), held: bool = True) -> list[Collision]:
+        """Contacts of the hand alone (and, with `held`, the food it holds) were the gripper at `gripper`.
+
+        Any arm configuration putting the gripper there has these contacts too, so a grasp or placement
+        that fails this check is rejected before IK, whatever the base and arm."""
+        frame = gripper.to_transformation_matrix()
+        shapes = [
+            (link, piece, obj, frame @ piece.local_pose.to_transformation_matrix()) for link, piece, obj in self._hand
+        ]
+        if held and self.held is not None:
+            shapes += [(f"held:{self.held}", piece, obj, frame @ in_gripper) for piece, obj, in_gripper in self._held]
+        found: dict[tuple[str, str], Collision] = {}
+        for link, piece, obj, m in shapes:
+            obj.set_transformation(pose_vector(sapien.Pose(m)))
+            for k in self.obstacles.near(m[:3, :3] @ piece.centre + m[:3, 3], piece.radius):
+                owner = self.obstacles.owners[k]
+                if (
+                    (link, owner) not in found
+                    and not _ignored(owner, ignore)
+                    and collide(obj, self.obstacles.objects[k])
+                ):
+                    found[(link, owner)] = Collision(link, owner)
+        return list(found.values())
 
     def end_effector_pose(self, q: np.ndarray) -> sapien.Pose:
         model = self.planner.pinocchio_model

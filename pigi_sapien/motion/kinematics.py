@@ -14,6 +14,11 @@ POSITION_TOLERANCE = 0.005  # metres
 # the shoulder and wrist bent down (grasps from above). Random restarts follow.
 ARM_SEEDS = ((0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0), (0.0, 0.4, 0.0, 0.3, 0.0, 1.2, 0.0))
 ANGLE_TOLERANCE = 0.03  # radians
+# CLIK step and iteration cap. mplib's defaults (dt 0.1, 1000 iterations) converge slowly: on 1398 IK
+# queries logged from real refinements they solved 306 in 2.8 ms each; dt 1.0 with 500 iterations
+# solved 982 (a superset) in 1.1 ms each.
+CLIK_STEP = 1.0
+CLIK_ITERATIONS = 500
 
 
 @dataclass
@@ -78,7 +83,9 @@ def solve_ik(
         elif attempt > len(ARM_SEEDS):
             arm = np.array([n in ARM_JOINTS for n in world.joint_names]) & free
             init[arm] = rng.uniform(lo[arm], hi[arm])
-        q, _, _ = planner.pinocchio_model.compute_IK_CLIK_JL(planner.move_group_link_id, goal, init, lo, hi)
+        q, _, _ = planner.pinocchio_model.compute_IK_CLIK_JL(
+            planner.move_group_link_id, goal, init, lo, hi, max_iter=CLIK_ITERATIONS, dt=CLIK_STEP
+        )
         position, angle = _pose_error(world.end_effector_pose(q), target)
         if position > position_tolerance or angle > angle_tolerance:
             if best.reason == "unreachable":

@@ -7,17 +7,18 @@ from dataclasses import dataclass
 import numpy as np
 import sapien
 
-from pigi_sapien.motion.collision_world import CollisionWorld
+from pigi_sapien.motion.collision_world import Collision, CollisionWorld
 from pigi_sapien.motion.context import Context, Held
 from pigi_sapien.motion.grasps import fits, offset, side_grasps, top_grasps
 from pigi_sapien.motion.kinematics import IKResult, solve_ik
 from pigi_sapien.motion.paths import plan_path, straight_path
 from pigi_sapien.motion.results import Binding, Failure, Segment
-from pigi_sapien.motion.samplers import approach_yaw, sample_base, seed_at_base
+from pigi_sapien.motion.samplers import approach_yaw, free_seed
 from pigi_sapien.world.builder import BuiltScene
 from pigi_sapien.world.crops import entity_points
 
 PREGRASP = 0.12  # metres back along the approach
+APPROACH_CHECKS = (0.0, 0.04, 0.08)  # distances back from the grasp where the hand alone is checked (food allowed)
 
 
 @dataclass
@@ -40,6 +41,16 @@ def _long_axis_yaw(points: np.ndarray, approach: float, max_turn: float = 1.0) -
     return None
 
 
+def hand_contacts(world: CollisionWorld, grasp: sapien.Pose, food: str) -> list[Collision]:
+    """What the hand alone hits at the grasp and along its approach (touching the food is allowed there),
+    or at the pre-grasp (where it is not). Checked before IK: no arm configuration avoids these."""
+    for distance in APPROACH_CHECKS:
+        hits = world.hand_collisions(offset(grasp, distance), ignore=(food,), held=False)
+        if hits:
+            return hits
+    return world.hand_collisions(offset(grasp, PREGRASP), held=False)
+
+
 def plan_grasp(
     world: CollisionWorld,
     built: BuiltScene,
@@ -53,6 +64,9 @@ def plan_grasp(
 
     Inside a fridge the robot approaches through the front. On a table it may also walk round to
     either end of the food, so that the fingers close across its narrow side.
+
+    Inside a fridge the grasps do not depend on where the robot stands, so when the hand alone is blocked
+    at every one of them the failure names its blockers (`Failure.blockers`).
     """
     points = np.concatenate([entity_points(e) for e in built.segments[food]])
     lo, hi = points.min(axis=0), points.max(axis=0)
@@ -65,9 +79,9 @@ def plan_grasp(
         approaches += [long_axis, long_axis + math.pi]
     food_pose = built.actors[food].pose
     failures: list[IKResult] = []
+    robot_independent = ":" in region  # table approaches depend on where the robot stands
     for i in range(samples):
         approach = approaches[i % len(approaches)]
-        seed = seed_at_base(world.joint_names, q, sample_base(centre, approach, rng))
         grasps = side_grasps(centre, extents, approach, rng, n=3)
         long_yaw = _long_axis_yaw(points, approach)
         if long_yaw is not None:
@@ -78,7 +92,21 @@ def plan_grasp(
         graspable = [g for g in grasps if fits(points, g)]
         if not graspable:
             failures.append(IKResult(None, "too wide"))
+        free = []
         for grasp in graspable:
+            blocked = hand_contacts(world, grasp, food)
+            if blocked:
+                failures.append(IKResult(None, "collision", blocked))
+            else:
+                free.append(grasp)
+        if not free:
+            continue
+        seed, hits = free_seed(world, q, centre, approach, rng)
+        if seed is None:
+            failures.append(IKResult(None, "collision", [Collision("base_link", h) for h in hits]))
+            continue
+        robot_independent = False
+        for grasp in free:
             at_grasp = solve_ik(world, grasp, seed, rng, tries=4, ignore=(food,))
             if at_grasp.q is None:
                 failures.append(at_grasp)
@@ -88,7 +116,10 @@ def plan_grasp(
                 failures.append(pre)
                 continue
             return GraspPlan(pre.q, at_grasp.q, grasp, food_pose.inv() * grasp)
-    return Failure.summarise(failures)
+    failure = Failure.summarise(failures)
+    if robot_independent:
+        failure.blockers = frozenset({food, *(c.obstacle for r in failures for c in r.collisions)})
+    return failure
 
 
 LIFT = 0.025  # metres the food is raised before the retreat
@@ -125,9 +156,11 @@ def bind_pick(ctx: Context, food: str, region: str, attempts: int = 3) -> Bindin
         ctx.samples += 1
         plan = plan_grasp(ctx.world, ctx.built, food, region, ctx.q, ctx.rng)
         if isinstance(plan, Failure):
+            if plan.blockers is not None:
+                return plan  # more samples come from the same blocked set
             last = plan
             continue
-        move = plan_path(ctx.world, ctx.q, plan.base_q)
+        move = plan_path(ctx.world, ctx.q, plan.base_q, ctx.rng)
         if move is None:
             causes["no motion plan"] = causes.get("no motion plan", 0) + 1
             continue
@@ -155,6 +188,7 @@ def bind_pick(ctx: Context, food: str, region: str, attempts: int = 3) -> Bindin
                 Segment("lift", lift_path, held=food),
                 Segment("retreat", retreat, held=food),
             ],
+            changed=frozenset({food}),
         )
     if causes:
         return Failure(max(causes, key=lambda k: causes[k]), causes)

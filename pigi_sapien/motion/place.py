@@ -6,13 +6,14 @@ import math
 import numpy as np
 import sapien
 
+from pigi_sapien.motion.collision_world import Collision
 from pigi_sapien.motion.context import Context
 from pigi_sapien.motion.grasps import offset
 from pigi_sapien.motion.kinematics import IKResult, solve_ik
 from pigi_sapien.motion.paths import plan_path, straight_path
-from pigi_sapien.motion.pick import LIFT, PREGRASP, lifted
+from pigi_sapien.motion.pick import APPROACH_CHECKS, LIFT, PREGRASP, lifted
 from pigi_sapien.motion.results import Binding, Failure, Segment
-from pigi_sapien.motion.samplers import approach_yaw, object_box, sample_base, seed_at_base
+from pigi_sapien.motion.samplers import approach_yaw, free_seed, object_box
 from pigi_sapien.robot.fetch import ARM_JOINTS
 from pigi_sapien.world.builder import TIMESTEP
 from pigi_sapien.world.sampler import object_geometry
@@ -94,7 +95,10 @@ def _reach(ctx: Context, region: str, gripper: sapien.Pose, failures: list[IKRes
     base_xy = ctx.q[[ctx.world.index("root_x_axis_joint"), ctx.world.index("root_y_axis_joint")]]
     yaw = approach_yaw(ctx.built, region, np.asarray(gripper.p), base_xy)
     for _ in range(3):
-        seed = seed_at_base(ctx.world.joint_names, ctx.q, sample_base(np.asarray(gripper.p), yaw, ctx.rng))
+        seed, hits = free_seed(ctx.world, ctx.q, np.asarray(gripper.p), yaw, ctx.rng)
+        if seed is None:
+            failures.append(IKResult(None, "collision", [Collision("base_link", h) for h in hits]))
+            continue
         at = solve_ik(ctx.world, gripper, seed, ctx.rng, free_joints=ARM, tries=3)
         if at.q is not None:
             return at.q
@@ -111,21 +115,68 @@ def _arm_ik(
     return result.q
 
 
-def bind_place(
-    ctx: Context, food: str, region: str, fixed: sapien.Pose | None = None, samples: int = 8
-) -> Binding | Failure:
-    """Put the held food down in `region` (at `fixed` when placing back at a known pose)."""
-    assert ctx.held is not None and ctx.held.food == food
-    grasp_in_object = ctx.held.grasp_in_object
-    failures: list[IKResult] = []
-    causes: dict[str, int] = {}
-    for _ in range(samples if fixed is None else max(2, samples // 2)):
-        ctx.samples += 1
+def hand_contacts(ctx: Context, gripper: sapien.Pose) -> list[Collision]:
+    """What the hand alone hits (with the food, from above-and-behind down to the release pose; then
+    without it, backing away). Checked before IK: no arm configuration avoids these."""
+    above = lifted(gripper, LIFT)
+    for pose in (gripper, above, *(offset(above, d) for d in (*APPROACH_CHECKS[1:], PREGRASP))):
+        hits = ctx.world.hand_collisions(pose)
+        if hits:
+            return hits
+    for distance in (*APPROACH_CHECKS[1:], PREGRASP):
+        hits = ctx.world.hand_collisions(offset(gripper, distance), held=False)
+        if hits:
+            return hits
+    return []
+
+
+PLACEMENT_DRAWS = 10  # placements drawn per sample until the hand alone is free there
+
+
+def _free_placement(
+    ctx: Context,
+    food: str,
+    region: str,
+    fixed: sapien.Pose | None,
+    failures: list[IKResult],
+    causes: dict[str, int],
+) -> tuple[sapien.Pose, sapien.Pose] | None:
+    """A placement and the gripper pose there, with the hand check passed (draws are cheap: no IK)."""
+    assert ctx.held is not None
+    for _ in range(1 if fixed is not None else PLACEMENT_DRAWS):
         placement = fixed if fixed is not None else sample_placement(ctx, food, region)
         if placement is None:
             causes["no room"] = causes.get("no room", 0) + 1
             continue
-        gripper = placement * grasp_in_object
+        gripper = placement * ctx.held.grasp_in_object
+        blocked = hand_contacts(ctx, gripper)
+        if blocked:
+            failures.append(IKResult(None, "collision", blocked))
+            continue
+        return placement, gripper
+    return None
+
+
+def bind_place(
+    ctx: Context, food: str, region: str, fixed: sapien.Pose | None = None, samples: int = 8
+) -> Binding | Failure:
+    """Put the held food down in `region` (at `fixed` when placing back at a known pose).
+
+    Inside a fridge placements do not depend on where the robot stands, so when every sample fails for
+    lack of room or on the hand alone the failure names its blockers (`Failure.blockers`), with the food:
+    its grasp came from the pick."""
+    assert ctx.held is not None and ctx.held.food == food
+    grasp_in_object = ctx.held.grasp_in_object
+    failures: list[IKResult] = []
+    causes: dict[str, int] = {}
+    robot_independent = ":" in region  # on a table the placement's yaw follows where the robot stands
+    for _ in range(samples if fixed is None else max(2, samples // 2)):
+        ctx.samples += 1
+        drawn = _free_placement(ctx, food, region, fixed, failures, causes)
+        if drawn is None:
+            continue
+        placement, gripper = drawn
+        robot_independent = False
         at_q = _reach(ctx, region, gripper, failures)
         if at_q is None:
             continue
@@ -135,7 +186,7 @@ def bind_place(
         )
         if above_q is None or before_q is None:
             continue
-        move = plan_path(ctx.world, ctx.q, before_q)
+        move = plan_path(ctx.world, ctx.q, before_q, ctx.rng)
         approach = straight_path(ctx.world, before_q, above_q)[0]
         lower = straight_path(ctx.world, above_q, at_q)[0]
         if move is None or approach is None or lower is None:
@@ -167,5 +218,9 @@ def bind_place(
                 Segment("lower", lower, held=food),
                 Segment("retreat", retreat),
             ],
+            changed=frozenset({food}),
         )
-    return Failure.summarise(failures, causes)
+    failure = Failure.summarise(failures, causes)
+    if robot_independent:
+        failure.blockers = frozenset({food, *(c.obstacle for r in failures for c in r.collisions)})
+    return failure

@@ -18,7 +18,7 @@ from pigi_sapien.motion.grasps import frame, offset
 from pigi_sapien.motion.kinematics import IKResult, solve_ik
 from pigi_sapien.motion.paths import plan_path, straight_path
 from pigi_sapien.motion.results import Binding, Failure, Segment
-from pigi_sapien.motion.samplers import sample_base, seed_at_base
+from pigi_sapien.motion.samplers import free_seed
 from pigi_sapien.robot.fetch import ARM_JOINTS
 from pigi_sapien.world.builder import TIMESTEP
 from pigi_sapien.world.sampler import object_geometry
@@ -32,6 +32,7 @@ HANDLE_TOLERANCE = 0.01  # metres: fingers closing around a bar handle absorb th
 HANDLE_ANGLE_TOLERANCE = 0.12  # radians, likewise
 RELEASE = 0.06  # metres the gripper backs off the handle after the pull
 MAX_SWING = 1.6  # radians one pull turns a door, base fixed
+OPENING = (0.7, 1.0)  # fraction of the available swing a pull opens: wide, a half-open door still blocks the arm
 
 
 class DoorFrame:
@@ -116,23 +117,45 @@ def _arc(
     return np.array(path), None
 
 
+def _sweep_blockers(ctx: Context, door: DoorFrame, start: float, goal: float) -> list[str]:
+    """Scene objects the door alone would hit swinging from `start` to `goal` (left at `start`)."""
+    try:
+        for angle in np.linspace(start, goal, max(2, math.ceil(abs(goal - start) / ARC_STEP) + 1))[1:]:
+            _set_door(ctx, door, float(angle))
+            blocked = ctx.world.object_collisions(door.name)
+            if blocked:
+                return blocked
+        return []
+    finally:
+        _set_door(ctx, door, start)
+
+
 def bind_pull(ctx: Context, fridge: str, door_name: str, samples: int = 10) -> Binding | Failure:
+    """Open a door by its handle. What the door's own swing hits, or a door already open to its limit,
+    fails at once with `Failure.blockers` set: no robot configuration changes that."""
     door = DoorFrame(ctx, fridge, door_name)
     art = ctx.built.articulations[fridge]
     start = float(art.get_qpos()[door.index])
     limit = door.door.open_limit
     if abs(limit - start) < 0.1:
-        return Failure("door cannot open further")
+        return Failure("door cannot open further", blockers=frozenset({door.name}))
+    swing = math.copysign(min(abs(limit - start), MAX_SWING), limit - start)
+    blocked = _sweep_blockers(ctx, door, start, start + OPENING[0] * swing)
+    if blocked:
+        failure = Failure.summarise([IKResult(None, "collision", [Collision(door.name, b) for b in blocked])])
+        failure.blockers = frozenset({door.name, *blocked})
+        return failure
     failures: list[IKResult] = []
     causes: dict[str, int] = {}
     for _ in range(samples):
         ctx.samples += 1
-        swing = math.copysign(min(abs(limit - start), MAX_SWING), limit - start)
-        goal = start + float(ctx.rng.uniform(0.7, 1.0)) * swing  # wide: a half-open door still blocks the arm
+        goal = start + float(ctx.rng.uniform(*OPENING)) * swing
         middle = door.handle((start + goal) / 2)
         n = door.normal(start)
-        base = sample_base(middle, math.atan2(-n[1], -n[0]), ctx.rng, near=0.5, far=0.85)
-        seed = seed_at_base(ctx.world.joint_names, ctx.q, base)
+        seed, hits = free_seed(ctx.world, ctx.q, middle, math.atan2(-n[1], -n[0]), ctx.rng, near=0.5, far=0.85)
+        if seed is None:
+            failures.append(IKResult(None, "collision", [Collision("base_link", h) for h in hits]))
+            continue
         _set_door(ctx, door, start)
         at = _handle_ik(ctx, door, door.grasp(start), seed, tries=4)
         if at.q is None:
@@ -159,7 +182,7 @@ def bind_pull(ctx: Context, fridge: str, door_name: str, samples: int = 10) -> B
         )
         retreat = straight_path(ctx.world, arc[-1], away.q, tolerate=_holding(door))[0] if away.q is not None else None
         _set_door(ctx, door, start)
-        move = plan_path(ctx.world, ctx.q, pre.q)
+        move = plan_path(ctx.world, ctx.q, pre.q, ctx.rng)
         approach = straight_path(ctx.world, pre.q, at.q, tolerate=_holding(door))[0]
         if away.q is None or retreat is None or move is None or approach is None:
             causes["no motion plan"] = causes.get("no motion plan", 0) + 1
@@ -181,6 +204,7 @@ def bind_pull(ctx: Context, fridge: str, door_name: str, samples: int = 10) -> B
                 Segment("pull", arc, door=(fridge, door.door.joint, start, goal)),
                 Segment("retreat", retreat),
             ],
+            changed=frozenset({door.name}),
         )
     _set_door(ctx, door, start)
     return Failure.summarise(failures, causes)

@@ -1,5 +1,9 @@
 """SAMPLE-PLAN: bind one skeleton's free parameters by sampling, with backtracking, under a budget.
 
+Backtracking is conflict-directed: a failure that no robot configuration could avoid names the scene
+objects that caused it (`Failure.blockers`, e.g. a closed door), and the search jumps back to the last
+action that changed one of them, or gives up when none did.
+
 Each manipulation is bound together with the move before it (the move's target configuration is where
 the manipulation starts). On failure the deepest action reached is reported with its most common
 cause, e.g. `pick(tomato1, fridge1:space1): collision with fridge1:door1`.
@@ -86,10 +90,15 @@ def sample_plan(
         if time.perf_counter() - start > budget.seconds or ctx.samples - first_samples > budget.samples:
             raise _OutOfBudget
 
-    def search(k: int) -> bool:
+    def culprit(blockers: frozenset[str]) -> int:
+        """The deepest bound manipulation that changed one of the blockers (-1: none did)."""
+        return max((j for j, b in enumerate(bindings) if b.changed & blockers), default=-1)
+
+    def search(k: int) -> int | None:
+        """Bind manipulations k onward: None when all are bound, else the deepest level worth rebinding."""
         nonlocal deepest
         if k == len(manipulations):
-            return True
+            return None
         index = manipulations[k]
         for _ in range(budget.retries):
             check_budget()
@@ -99,16 +108,23 @@ def sample_plan(
                 if index >= deepest[0]:
                     deepest = (index, result)
                 ctx.restore(before)
+                if result.blockers is not None:
+                    # Conflict-directed backjumping: retrying here, or rebinding actions that left the
+                    # blockers as they were, samples from the same blocked set.
+                    return culprit(result.blockers)
                 continue
             bindings.append(result)
-            if search(k + 1):
-                return True
+            target = search(k + 1)
+            if target is None:
+                return None
             bindings.pop()
             ctx.restore(before)
-        return False
+            if target < k:
+                return target
+        return k - 1
 
     try:
-        found = search(0)
+        found = search(0) is None
     except _OutOfBudget:
         found = False
         deepest = (deepest[0], Failure(f"budget exhausted ({deepest[1].reason})", deepest[1].counts))

@@ -21,12 +21,17 @@ class Binding:
 
     values: dict[str, list[float]]  # free symbol -> value ("?q2" -> configuration, "?p1" -> pose, ...)
     segments: list[Segment]
+    changed: frozenset[str] = frozenset()  # scene objects whose state this binding changed (a door, a food)
 
 
 @dataclass
 class Failure:
     reason: str  # "no IK", "collision with <object>", "no motion plan", "unstable placement", ...
     counts: dict[str, int] = field(default_factory=dict)  # how often each cause stopped a sample
+    # Set when every sample failed because of these scene objects' current state alone, whatever the robot's
+    # configuration (e.g. the hand alone hits a closed door at every grasp). Rebinding earlier actions that
+    # leave them unchanged cannot help, so SAMPLE-PLAN backjumps past those actions.
+    blockers: frozenset[str] | None = None
 
     @staticmethod
     def summarise(results: list[IKResult], extra: dict[str, int] | None = None) -> "Failure":

@@ -5,6 +5,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pigi_sapien.motion.collision_world import CollisionWorld
 from pigi_sapien.world.builder import BuiltScene
 from pigi_sapien.world.crops import entity_points
 from pigi_sapien.world.sampler import object_geometry
@@ -69,3 +70,28 @@ def seed_at_base(joint_names: list[str], q: np.ndarray, base: BaseSample) -> np.
     for joint, value in zip(BASE_AND_TORSO, (base.x, base.y, base.yaw, base.torso), strict=True):
         seed[joint_names.index(joint)] = value
     return seed
+
+
+BASE_DRAWS = 10  # base samples drawn for one seed before giving up on a body-free one
+
+
+def free_seed(
+    world: CollisionWorld,
+    q: np.ndarray,
+    target: np.ndarray,
+    yaw: float,
+    rng: np.random.Generator,
+    **ranges: float,
+) -> tuple[np.ndarray | None, list[str]]:
+    """An IK seed: q with a sampled base and torso (`sample_base`) where the robot's body touches nothing.
+
+    Returns the seed, or None and what the rejected bases hit. The body's check needs no IK, so a base
+    inside a table costs ~0.1 ms instead of a failed IK."""
+    hits: list[str] = []
+    for _ in range(BASE_DRAWS):
+        seed = seed_at_base(world.joint_names, q, sample_base(target, yaw, rng, **ranges))
+        blocked = world.body_collisions(seed)
+        if not blocked:
+            return seed, hits
+        hits += blocked
+    return None, hits

@@ -1,0 +1,143 @@
+"""Seeded RRT-Connect with shortcut smoothing, over any collision checker.
+
+Our own rather than OMPL's (through mplib) for three reasons: OMPL in mplib 0.1.1 cannot be seeded, so
+its paths (and, near the time limit, its successes) differ between runs; it checks the robot only,
+not the food the gripper holds; and its path simplification alone took ~0.85 s per plan here, most
+of the cost of a move. Limits are counted in iterations, so a result does not depend on machine speed.
+
+Every edge is checked at `resolution` (the largest joint step between checks), from its start outward.
+"""
+
+import itertools
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+IsFree = Callable[[np.ndarray], bool]
+
+
+@dataclass(frozen=True)
+class RRTSettings:
+    # Largest tree edge (joint-space Euclidean norm). Long edges suit RRT-Connect here: on 69 real moves
+    # that a straight line could not make, steps 0.5 / 1.0 / 2.0 solved 66 / 69 / 69 in 0.56 / 0.33 / 0.32 s.
+    step: float = 1.5
+    resolution: float = 0.03  # largest per-joint change between collision checks along an edge
+    max_iterations: int = 1000  # extend-and-connect rounds before giving up
+
+
+def free_segment(is_free: IsFree, a: np.ndarray, b: np.ndarray, resolution: float) -> bool:
+    """Whether the straight segment a -> b is free (the end included, the start assumed free)."""
+    steps = max(1, int(np.ceil(np.max(np.abs(b - a)) / resolution)))
+    return all(is_free(a + (b - a) * (i / steps)) for i in range(1, steps + 1))
+
+
+class _Tree:
+    def __init__(self, root: np.ndarray, capacity: int) -> None:
+        self.nodes = np.empty((capacity, len(root)))
+        self.parents = np.empty(capacity, dtype=np.int64)
+        self.nodes[0], self.parents[0], self.size = root, -1, 1
+
+    def add(self, q: np.ndarray, parent: int) -> int:
+        if self.size == len(self.nodes):
+            self.nodes = np.concatenate([self.nodes, np.empty_like(self.nodes)])
+            self.parents = np.concatenate([self.parents, np.empty_like(self.parents)])
+        self.nodes[self.size], self.parents[self.size] = q, parent
+        self.size += 1
+        return self.size - 1
+
+    def nearest(self, q: np.ndarray) -> int:
+        return int(np.argmin(np.sum((self.nodes[: self.size] - q) ** 2, axis=1)))
+
+    def branch(self, index: int) -> list[np.ndarray]:
+        """Configurations from node `index` back to the root."""
+        out = []
+        while index >= 0:
+            out.append(self.nodes[index])
+            index = int(self.parents[index])
+        return out
+
+
+REACHED, ADVANCED, TRAPPED = "reached", "advanced", "trapped"
+
+
+def _extend(tree: _Tree, target: np.ndarray, is_free: IsFree, settings: RRTSettings) -> tuple[int, str]:
+    """Grow from the nearest node one step toward `target`, if that step is free.
+
+    Returns the new node and REACHED (it is the target) or ADVANCED, or -1 and TRAPPED. Keeping the free
+    part of a blocked step instead was worse on 69 real moves: 66/69 solved against 69/69 at step 1.0."""
+    near = tree.nearest(target)
+    start = tree.nodes[near]
+    delta = target - start
+    distance = float(np.linalg.norm(delta))
+    within = distance <= settings.step
+    goal = target if within else start + delta * (settings.step / distance)
+    if not free_segment(is_free, start, goal, settings.resolution):
+        return -1, TRAPPED
+    return tree.add(goal.copy(), near), REACHED if within else ADVANCED
+
+
+def _connect(tree: _Tree, target: np.ndarray, is_free: IsFree, settings: RRTSettings) -> int:
+    """Extend toward `target` until it is reached (its node index) or blocked (-1)."""
+    while True:
+        index, status = _extend(tree, target, is_free, settings)
+        if status == REACHED:
+            return index
+        if status == TRAPPED:
+            return -1
+
+
+def rrt_connect(
+    is_free: IsFree,
+    start: np.ndarray,
+    goal: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    rng: np.random.Generator,
+    settings: RRTSettings = RRTSettings(),
+) -> np.ndarray | None:
+    """Waypoints from start to goal, every segment between them free, or None (start and goal must be free)."""
+    if free_segment(is_free, start, goal, settings.resolution):
+        return np.stack([start, goal])
+    trees = (_Tree(start, 256), _Tree(goal, 256))
+    for iteration in range(settings.max_iterations):
+        grow, other = trees[iteration % 2], trees[1 - iteration % 2]
+        sample = rng.uniform(lower, upper)
+        index, _ = _extend(grow, sample, is_free, settings)
+        if index < 0:  # blocked at once
+            continue
+        meet = _connect(other, grow.nodes[index], is_free, settings)
+        if meet < 0:
+            continue
+        halves = (grow.branch(index), other.branch(meet))
+        from_start, from_goal = halves if grow is trees[0] else halves[::-1]
+        path = np.array(from_start[::-1] + from_goal[1:])
+        return shortcut(path, is_free, settings)
+    return None
+
+
+def shortcut(path: np.ndarray, is_free: IsFree, settings: RRTSettings) -> np.ndarray:
+    """Greedy smoothing: from each kept waypoint, jump to the furthest later one a free straight segment
+    reaches. Random shortcutting (40 tries) cost as much again as the search itself on real moves."""
+    out, i = [path[0]], 0
+    while i < len(path) - 1:
+        j = next(
+            j
+            for j in range(len(path) - 1, i, -1)
+            if j == i + 1 or free_segment(is_free, path[i], path[j], settings.resolution)
+        )
+        out.append(path[j])
+        i = j
+    return np.array(out)
+
+
+def densify(path: np.ndarray, spacing: float) -> np.ndarray:
+    """Insert points so no two consecutive ones differ by more than `spacing` in any joint.
+
+    A spline through sparse waypoints can bulge away from the checked straight segments; through dense
+    points it cannot go far."""
+    out = [path[0]]
+    for a, b in itertools.pairwise(path):
+        steps = max(1, int(np.ceil(np.max(np.abs(b - a)) / spacing)))
+        out += [a + (b - a) * (i / steps) for i in range(1, steps + 1)]
+    return np.array(out)
