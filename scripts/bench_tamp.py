@@ -18,7 +18,7 @@ from pathlib import Path
 TASKS = ("one_fridge_table_pick", "two_fridge_pick", "one_fridge_table_in", "two_fridge_in")
 
 
-def run_one(job: tuple[str, int, float]) -> dict[str, object]:
+def run_one(job: tuple[str, int, float, bool]) -> dict[str, object]:
     from pigi_sapien.config.task import load_task
     from pigi_sapien.domain.extract import problem_from_spec
     from pigi_sapien.motion.context import Context
@@ -28,14 +28,14 @@ def run_one(job: tuple[str, int, float]) -> dict[str, object]:
     from pigi_sapien.planning.tamp import batch_sorted_tamp
     from pigi_sapien.world.realise import realise
 
-    task, seed, timeout = job
+    task, seed, timeout, backjump = job
     start = time.perf_counter()
     realised = realise(load_task(TASKS_DIR / f"{task}.yaml"), seed)
     problem = problem_from_spec(realised.spec)
     ctx = Context.create(realised.built, seed)
 
     def refine(skeleton):  # type: ignore[no-untyped-def]
-        bound = sample_plan(ctx, problem, skeleton, Budget(seconds=40, samples=150))
+        bound = sample_plan(ctx, problem, skeleton, Budget(seconds=40, samples=150, backjump=backjump))
         return (bound, "") if isinstance(bound, BoundPlan) else (None, str(bound))
 
     result = batch_sorted_tamp(problem, BaselineScorer(), refine, k=100, timeout=timeout)
@@ -43,6 +43,7 @@ def run_one(job: tuple[str, int, float]) -> dict[str, object]:
         "task": task,
         "seed": seed,
         "status": result.status,
+        "backjump": backjump,
         "planning_seconds": result.total_seconds,
         "wall_seconds": time.perf_counter() - start,
         "false_positives": result.false_positives,
@@ -60,6 +61,9 @@ def main() -> None:
     parser.add_argument("--tasks", nargs="*", default=list(TASKS))
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--out", default="outputs/bench_tamp")
+    parser.add_argument(
+        "--no-backjump", action="store_true", help="chronological backtracking only (plain SAMPLE-PLAN)"
+    )
     args = parser.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -70,7 +74,12 @@ def main() -> None:
             if line.strip():
                 row = json.loads(line)
                 done[(row["task"], row["seed"])] = row
-    jobs = [(t, s, args.timeout) for t in args.tasks for s in range(args.problems) if (t, s) not in done]
+    jobs = [
+        (t, s, args.timeout, not args.no_backjump)
+        for t in args.tasks
+        for s in range(args.problems)
+        if (t, s) not in done
+    ]
     print(f"{len(done)} problems already done, {len(jobs)} to run")
     with multiprocessing.get_context("spawn").Pool(args.workers) as pool, results_file.open("a") as sink:
         for row in pool.imap_unordered(run_one, jobs):

@@ -31,6 +31,9 @@ class Budget:
     seconds: float = 60.0  # per skeleton
     samples: int = 200  # binder samples per skeleton
     retries: int = 2  # alternative bindings of an action before backtracking further
+    # Conflict-directed backjumping on `Failure.blockers`; off, backtracking is purely chronological (every
+    # earlier action is rebound `retries` times), as in a plain SAMPLE-PLAN.
+    backjump: bool = True
 
 
 @dataclass
@@ -48,6 +51,7 @@ class RefineFailure:
     reason: str
     seconds: float
     counts: dict[str, int] = field(default_factory=dict)
+    bindings: int = 0  # actions bound (and later undone) on the way
 
     def __str__(self) -> str:
         action = self.skeleton.actions[self.action_index]
@@ -85,6 +89,7 @@ def sample_plan(
     bindings: list[Binding] = []
     deepest: tuple[int, Failure] = (manipulations[0] if manipulations else 0, Failure("nothing to bind"))
     initial = ctx.snapshot()
+    bound_count = 0
 
     def check_budget() -> None:
         if time.perf_counter() - start > budget.seconds or ctx.samples - first_samples > budget.samples:
@@ -96,7 +101,7 @@ def sample_plan(
 
     def search(k: int) -> int | None:
         """Bind manipulations k onward: None when all are bound, else the deepest level worth rebinding."""
-        nonlocal deepest
+        nonlocal deepest, bound_count
         if k == len(manipulations):
             return None
         index = manipulations[k]
@@ -108,12 +113,13 @@ def sample_plan(
                 if index >= deepest[0]:
                     deepest = (index, result)
                 ctx.restore(before)
-                if result.blockers is not None:
+                if result.blockers is not None and budget.backjump:
                     # Conflict-directed backjumping: retrying here, or rebinding actions that left the
                     # blockers as they were, samples from the same blocked set.
                     return culprit(result.blockers)
                 continue
             bindings.append(result)
+            bound_count += 1
             target = search(k + 1)
             if target is None:
                 return None
@@ -131,7 +137,7 @@ def sample_plan(
     seconds = time.perf_counter() - start
     if not found:
         ctx.restore(initial)
-        return RefineFailure(skeleton, deepest[0], deepest[1].reason, seconds, deepest[1].counts)
+        return RefineFailure(skeleton, deepest[0], deepest[1].reason, seconds, deepest[1].counts, bound_count)
     return _bound(skeleton, manipulations, bindings)
 
 

@@ -78,3 +78,38 @@ def test_a_door_swinging_into_food_is_detected() -> None:
     ctx.world.sync([food])
     result = bind_pull(ctx, "fridge1", "door1")
     assert isinstance(result, Failure) and food in result.counts, result
+
+
+def test_a_blocked_pick_jumps_back_past_a_pull_that_cannot_help() -> None:
+    realised = _realise("two_fridge_pick", 0, closed=True)
+    problem = problem_from_spec(realised.spec)
+    food = realised.spec.goal.object
+    fridge = (realised.spec.object(food).support or "").split(":")[0]
+    other = next(o.name for o in realised.spec.objects if o.kind == "fridge" and o.name != fridge)
+    skeleton = next(
+        s
+        for s in ForbidSearch(problem).next_batch(40)
+        if [a.name for a in s.actions] == ["move", "pull_open", "move", "pick"]
+        and s.actions[1].objects[0].startswith(f"{other}:")
+    )
+    ctx = Context.create(realised.built, 0)
+    jumped = sample_plan(ctx, problem, skeleton, Budget(seconds=60))
+    assert isinstance(jumped, RefineFailure) and jumped.reason.startswith(f"collision with {fridge}:door"), jumped
+    # Opening the other fridge cannot unblock this one: its pull is bound once, never rebound.
+    assert jumped.action_index == 3 and jumped.bindings == 1
+    plain = sample_plan(ctx, problem, skeleton, Budget(seconds=60, backjump=False))
+    assert isinstance(plain, RefineFailure) and plain.bindings == 2
+
+
+def test_refinement_is_deterministic_for_a_seed() -> None:
+    bound = []
+    for _ in range(2):
+        realised = _realise("one_fridge_table_pick", 2)
+        problem = problem_from_spec(realised.spec)
+        ctx = Context.create(realised.built, 0)
+        result = sample_plan(ctx, problem, ForbidSearch(problem).next_batch(2)[1], Budget(seconds=60))
+        assert isinstance(result, BoundPlan), result
+        bound.append(result)
+    assert bound[0].values == bound[1].values
+    assert [s.kind for s in bound[0].segments] == [s.kind for s in bound[1].segments]
+    assert all(np.array_equal(a.path, b.path) for a, b in zip(bound[0].segments, bound[1].segments, strict=True))

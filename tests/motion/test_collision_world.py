@@ -1,0 +1,87 @@
+"""The sphere-culled checker against mplib's own full check, and the hand and body checks against the
+whole robot's, on random configurations in a real kitchen."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import sapien
+
+from pigi_sapien.config.task import load_task
+from pigi_sapien.motion.collision_world import BODY_LINKS, HAND_LINKS, CollisionWorld
+from pigi_sapien.motion.samplers import object_box
+from pigi_sapien.world.realise import realise
+
+
+@pytest.fixture(scope="module")
+def world() -> CollisionWorld:
+    return CollisionWorld(realise(load_task(Path("tasks/two_fridge_in.yaml")), 0).built)
+
+
+def _configurations(world: CollisionWorld, n: int, seed: int = 0) -> list[np.ndarray]:
+    """Random configurations around the start, the base wandering among tables and fridges."""
+    rng = np.random.default_rng(seed)
+    limits = world.planner.joint_limits
+    group = np.asarray(world.planner.move_group_joint_indices)
+    start = world.from_sapien(world.built.robot.get_qpos())
+    out = []
+    for _ in range(n):
+        q = start.copy()
+        q[group] += rng.normal(0.0, 0.6, len(group))
+        out.append(np.clip(q, limits[:, 0], limits[:, 1]))
+    return out
+
+
+def _pairs(collisions: list) -> set[tuple[str, str]]:  # type: ignore[type-arg]
+    return {(c.robot_link, c.obstacle) for c in collisions}
+
+
+def test_culled_checks_find_exactly_what_mplib_finds(world: CollisionWorld) -> None:
+    planning_world = world.planner.planning_world
+    names = []
+    for i, (obj, owner) in enumerate(zip(world.obstacles.objects, world.obstacles.owners, strict=True)):
+        names.append(f"{owner}/{i}")
+        planning_world.set_normal_object(names[-1], obj)
+    try:
+        colliding = 0
+        for q in _configurations(world, 300):
+            world.planner.robot.set_qpos(q, True)
+            reference = set()
+            for result in planning_world.collide_full():
+                other = "self" if result.collision_type == "self" else result.object_name2.split("/")[0]
+                reference.add((result.link_name1, other))
+            assert _pairs(world.collisions(q)) == reference
+            colliding += bool(reference)
+        assert 30 <= colliding <= 270  # the sample exercises both answers
+    finally:
+        for name in names:
+            planning_world.remove_normal_object(name)
+
+
+def test_hand_and_body_checks_match_the_whole_robot(world: CollisionWorld) -> None:
+    hand_hits = body_hits = 0
+    for q in _configurations(world, 300, seed=1):
+        full = {(link, o) for link, o in _pairs(world.collisions(q)) if o != "self"}
+        hand = _pairs(world.hand_collisions(world.end_effector_pose(q)))
+        assert hand == {(link, o) for link, o in full if link in HAND_LINKS}
+        body = set(world.body_collisions(q))
+        assert body == {o for link, o in full if link in BODY_LINKS}
+        hand_hits += bool(hand)
+        body_hits += bool(body)
+    assert hand_hits > 5 and body_hits > 5
+
+
+def test_held_food_is_checked_at_the_gripper(world: CollisionWorld) -> None:
+    food = next(n for n in world.built.actors)
+    q = world.from_sapien(world.built.robot.get_qpos())
+    gripper = world.end_effector_pose(q)
+    # Hold the food where it lies, rigidly, then put the gripper where that sinks it into a table top.
+    world.attach(food, world.built.actors[food].pose.inv() * gripper)
+    try:
+        lo, hi = object_box(world.built, "table1")
+        top = sapien.Pose([(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, hi[2] - 0.01])
+        inside = top * (gripper.inv() * world.built.actors[food].pose).inv()
+        assert "table1" in {c.obstacle for c in world.hand_collisions(inside) if c.robot_link == f"held:{food}"}
+        assert not [c for c in world.hand_collisions(inside, held=False) if c.robot_link.startswith("held:")]
+    finally:
+        world.detach()

@@ -1,0 +1,74 @@
+"""RRT-Connect on its own: a plane with a wall, checked by an independent dense test of every segment."""
+
+import numpy as np
+
+from pigi_sapien.motion.rrt import RRTSettings, densify, free_segment, rrt_connect, shortcut
+
+LOWER, UPPER = np.array([0.0, 0.0]), np.array([10.0, 10.0])
+
+
+def wall_with_gap(gap: bool):  # type: ignore[no-untyped-def]
+    """A wall at x in [4, 6] across the plane, open for y in [8, 9] when `gap`."""
+
+    def is_free(q: np.ndarray) -> bool:
+        in_wall = 4.0 <= q[0] <= 6.0
+        return not in_wall or (gap and 8.0 <= q[1] <= 9.0)
+
+    return is_free
+
+
+def densely_free(is_free, path: np.ndarray) -> bool:  # type: ignore[no-untyped-def]
+    return all(is_free(q) for a, b in zip(path[:-1], path[1:], strict=True) for q in np.linspace(a, b, 400))
+
+
+def test_a_path_goes_through_the_gap_and_every_segment_is_free() -> None:
+    is_free = wall_with_gap(True)
+    start, goal = np.array([1.0, 1.0]), np.array([9.0, 1.0])
+    settings = RRTSettings(step=1.5, resolution=0.02, max_iterations=3000)
+    path = rrt_connect(is_free, start, goal, LOWER, UPPER, np.random.default_rng(0), settings)
+    assert path is not None
+    assert np.array_equal(path[0], start) and np.array_equal(path[-1], goal)
+    assert densely_free(is_free, path)
+    assert any(8.0 <= q[1] <= 9.0 for q in densify(path, 0.05) if 4.0 <= q[0] <= 6.0)
+
+
+def test_the_same_seed_gives_the_same_path() -> None:
+    is_free = wall_with_gap(True)
+    start, goal = np.array([1.0, 1.0]), np.array([9.0, 1.0])
+    settings = RRTSettings(step=1.5, resolution=0.02, max_iterations=3000)
+    paths = [rrt_connect(is_free, start, goal, LOWER, UPPER, np.random.default_rng(3), settings) for _ in range(2)]
+    assert paths[0] is not None and paths[1] is not None
+    assert np.array_equal(paths[0], paths[1])
+
+
+def test_no_path_through_a_closed_wall_within_the_iteration_limit() -> None:
+    settings = RRTSettings(step=1.5, resolution=0.02, max_iterations=300)
+    path = rrt_connect(
+        wall_with_gap(False), np.array([1.0, 1.0]), np.array([9.0, 1.0]), LOWER, UPPER, np.random.default_rng(0), settings
+    )
+    assert path is None
+
+
+def test_a_free_straight_line_is_returned_as_two_points() -> None:
+    path = rrt_connect(
+        wall_with_gap(False), np.array([1.0, 1.0]), np.array([3.0, 7.0]), LOWER, UPPER, np.random.default_rng(0)
+    )
+    assert path is not None and len(path) == 2
+
+
+def test_shortcut_keeps_ends_and_freedom_and_drops_detours() -> None:
+    is_free = wall_with_gap(True)
+    detour = np.array([[1.0, 1.0], [1.0, 5.0], [2.0, 8.5], [3.0, 8.5], [7.0, 8.5], [9.0, 8.5], [9.0, 1.0]])
+    assert densely_free(is_free, detour)
+    short = shortcut(detour, is_free, RRTSettings(resolution=0.02))
+    assert np.array_equal(short[0], detour[0]) and np.array_equal(short[-1], detour[-1])
+    assert len(short) < len(detour) and densely_free(is_free, short)
+
+
+def test_free_segment_checks_the_end_and_densify_bounds_the_spacing() -> None:
+    is_free = wall_with_gap(False)
+    assert not free_segment(is_free, np.array([1.0, 1.0]), np.array([5.0, 1.0]), 0.1)
+    assert free_segment(is_free, np.array([1.0, 1.0]), np.array([3.9, 1.0]), 0.1)
+    dense = densify(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 2.0]]), 0.3)
+    assert np.max(np.abs(np.diff(dense, axis=0))) <= 0.3 + 1e-12
+    assert np.array_equal(dense[-1], [1.0, 2.0])
