@@ -8,21 +8,18 @@ import numpy as np
 
 from pigi_sapien.motion.collision_world import Collision, CollisionWorld
 from pigi_sapien.motion.rrt import RRTSettings, densify, rrt_connect
-from pigi_sapien.robot.fetch import ARM_JOINTS, BASE_JOINTS, TUCKED_ARM
+from pigi_sapien.robot.fetch import ARM_JOINTS, BASE_JOINTS
 
 log = logging.getLogger(__name__)
 
 CHECK_STEP = 0.03  # radians (or metres) between collision checks along a straight segment
 WAYPOINT_SPACING = 0.1  # largest joint change between the waypoints a move hands to time parameterisation
 BASE_MARGIN = 1.0  # metres around start and goal the base may wander while planning a move
-MOVE = RRTSettings(resolution=CHECK_STEP, max_iterations=300)  # whole body
-STRAIGHT = RRTSettings(resolution=CHECK_STEP, max_iterations=0)  # the straight line only
-STAGE = RRTSettings(resolution=CHECK_STEP, max_iterations=200)  # one stage of a folded move
+MOVE = RRTSettings(resolution=CHECK_STEP)
 WHOLE_BODY = (*BASE_JOINTS, "torso_lift_joint", *ARM_JOINTS)
-DRIVE = (*BASE_JOINTS, "torso_lift_joint")
 
 
-class _Group:
+class GroupPlanner:
     """RRT-Connect over some joints of a full configuration, the others held at the start's values."""
 
     def __init__(self, world: CollisionWorld, joints: tuple[str, ...], rng: np.random.Generator) -> None:
@@ -55,45 +52,17 @@ def plan_path(
     world: CollisionWorld, start: np.ndarray, goal: np.ndarray, rng: np.random.Generator
 ) -> np.ndarray | None:
     """A path from start to goal (full configurations, mplib order) avoiding every obstacle, held food
-    included, or None. Only base, torso and arm move; other joints keep their start values.
+    included, or None: the straight line if it is free, else RRT-Connect over base, torso and arm.
 
-    First the straight line; then, as a mobile manipulator is usually driven, fold the arm (base fixed),
-    drive with it folded, unfold (each a small RRT over the joints it moves); last, one RRT over base,
-    torso and arm together. Whole-body RRT alone spent most of its time on long drives with the arm
-    out over the tables."""
+    Only those joints move; the others keep their start values. Planning in stages instead (fold the arm,
+    drive, unfold) solved fewer real moves, more slowly (`scripts/bench_motion.py`)."""
     start = np.asarray(start, dtype=np.float64)
     target = start.copy()
     group = np.asarray(world.planner.move_group_joint_indices)
     target[group] = np.asarray(goal, dtype=np.float64)[group]
-    whole = _Group(world, WHOLE_BODY, rng)
-    path = whole.plan(start, target, STRAIGHT)
-    if path is None:
-        path = _staged(world, start, target, rng)
-    if path is None:
-        path = whole.plan(start, target, MOVE)
-        log.debug("whole-body move: %s", "found" if path is not None else "failed")
+    path = GroupPlanner(world, WHOLE_BODY, rng).plan(start, target, MOVE)
+    log.debug("move: %s", f"{len(path)} waypoints" if path is not None else "no path")
     return densify(path, WAYPOINT_SPACING) if path is not None else None
-
-
-def _staged(world: CollisionWorld, start: np.ndarray, goal: np.ndarray, rng: np.random.Generator) -> np.ndarray | None:
-    arm = np.array([world.index(j) for j in ARM_JOINTS])
-    folded_here, folded_there = start.copy(), goal.copy()
-    folded_here[arm] = folded_there[arm] = TUCKED_ARM
-    if world.collisions(folded_here) or world.collisions(folded_there):
-        log.debug("folded move: folded arm in collision")
-        return None  # e.g. the held food would fold into the robot
-    legs: list[np.ndarray] = []
-    for joints, a, b in (
-        (ARM_JOINTS, start, folded_here),
-        (DRIVE, folded_here, folded_there),
-        (ARM_JOINTS, folded_there, goal),
-    ):
-        leg = _Group(world, joints, rng).plan(a, b, STAGE)
-        if leg is None:
-            log.debug("folded move: stage %d of 3 failed", len(legs) + 1)
-            return None
-        legs.append(leg if not legs else leg[1:])
-    return np.concatenate(legs)
 
 
 def straight_path(
