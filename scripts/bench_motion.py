@@ -152,7 +152,7 @@ def move_planners(moves: list[tuple[Context, MoveQuery]]) -> None:
             hard.append((ctx, move))
     print(f"moves: {len(moves)} asked for, {len(moves) - len(hard)} straight lines; the other {len(hard)}:")
     variants: list[tuple[str, object]] = [
-        (f"whole-body RRT step {step}", RRTSettings(step=step, resolution=paths.CHECK_STEP, max_iterations=1000))
+        (f"whole-body RRT step {step}", RRTSettings(step=step, resolution=paths.SWEEP_STEP, max_iterations=1000))
         for step in (0.5, 1.0, 1.5, 2.0)
     ]
     variants.append(("staged: fold arm, drive, unfold (each 200 iterations), then whole body", "staged"))
@@ -182,7 +182,7 @@ def staged(ctx: Context, move: MoveQuery, rng: np.random.Generator) -> np.ndarra
     arm = np.array([world.index(j) for j in ARM_JOINTS])
     here, there = move.start.copy(), move.goal.copy()
     here[arm] = there[arm] = TUCKED_ARM
-    stage = RRTSettings(resolution=paths.CHECK_STEP, max_iterations=200)
+    stage = RRTSettings(resolution=paths.SWEEP_STEP, max_iterations=200)
     if not (world.collisions(here) or world.collisions(there)):
         legs = []
         for joints, a, b in (

@@ -3,19 +3,22 @@ checked straight lines."""
 
 import logging
 from collections.abc import Callable
+from dataclasses import replace
 
 import numpy as np
 
 from pigi_sapien.motion.collision_world import Collision, CollisionWorld
-from pigi_sapien.motion.rrt import RRTSettings, densify, rrt_connect
-from pigi_sapien.robot.fetch import ARM_JOINTS, BASE_JOINTS
+from pigi_sapien.motion.rrt import RRTSettings, densify, rrt_connect, segment_steps
+from pigi_sapien.robot.fetch import ARM_JOINTS, BASE_JOINTS, SWEEP_RADII
 
 log = logging.getLogger(__name__)
 
-CHECK_STEP = 0.03  # radians (or metres) between collision checks along a straight segment
+# Metres any robot point (or held food) may move between collision checks along a joint-space segment:
+# thinner than a door plus a finger, so nothing passes through a door between two checks.
+SWEEP_STEP = 0.02
 WAYPOINT_SPACING = 0.1  # largest joint change between the waypoints a move hands to time parameterisation
 BASE_MARGIN = 1.0  # metres around start and goal the base may wander while planning a move
-MOVE = RRTSettings(resolution=CHECK_STEP)
+MOVE = RRTSettings(resolution=SWEEP_STEP)
 WHOLE_BODY = (*BASE_JOINTS, "torso_lift_joint", *ARM_JOINTS)
 
 
@@ -28,6 +31,7 @@ class GroupPlanner:
         limits = world.planner.joint_limits[self.indices]
         self.lower, self.upper = np.clip(limits[:, 0], -np.pi, np.pi), np.clip(limits[:, 1], -np.pi, np.pi)
         self.base = [i for i, j in enumerate(joints) if j in BASE_JOINTS[:2]]
+        self.weights = tuple(SWEEP_RADII[j] for j in joints)
 
     def plan(self, start: np.ndarray, goal: np.ndarray, settings: RRTSettings) -> np.ndarray | None:
         full = start.copy()
@@ -40,7 +44,7 @@ class GroupPlanner:
         lower, upper = self.lower.copy(), self.upper.copy()
         for i in self.base:  # the base explores around its two ends, not the whole 40 m range
             lower[i], upper[i] = min(a[i], b[i]) - BASE_MARGIN, max(a[i], b[i]) + BASE_MARGIN
-        found = rrt_connect(is_free, a, b, lower, upper, self.rng, settings)
+        found = rrt_connect(is_free, a, b, lower, upper, self.rng, replace(settings, weights=self.weights))
         if found is None:
             return None
         out = np.tile(start, (len(found), 1))
@@ -65,6 +69,11 @@ def plan_path(
     return densify(path, WAYPOINT_SPACING) if path is not None else None
 
 
+def sweep_weights(world: CollisionWorld) -> tuple[float, ...]:
+    """`SWEEP_RADII` in the order of full configurations (joints that never move while planning: 0)."""
+    return tuple(SWEEP_RADII.get(name, 0.0) for name in world.joint_names)
+
+
 def straight_path(
     world: CollisionWorld,
     start: np.ndarray,
@@ -74,8 +83,8 @@ def straight_path(
     tolerate: Callable[[Collision], bool] | None = None,
 ) -> tuple[np.ndarray | None, list[Collision]]:
     """Interpolate start -> goal in joint space; the path, or None and the first collisions met."""
-    steps = max(2, int(np.ceil(np.max(np.abs(goal - start)) / CHECK_STEP)) + 1)
-    path = np.linspace(start, goal, steps)
+    steps = segment_steps(start, goal, SWEEP_STEP, sweep_weights(world)) + 1
+    path = np.linspace(start, goal, max(2, steps))
     for q in path[1:]:
         hits = [c for c in world.collisions(q, ignore, ignore_held) if tolerate is None or not tolerate(c)]
         if hits:

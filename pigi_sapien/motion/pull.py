@@ -113,6 +113,10 @@ def _arc(
             return None, result
         if np.max(np.abs(result.q - path[-1])) > 0.6:
             return None, IKResult(None, "unreachable", error=0.0)  # a jump: the arm would flip mid-pull
+        # Between two solutions the arm moves too: check that motion, with the door at the new angle.
+        between, hits = straight_path(ctx.world, path[-1], result.q, tolerate=_holding(door))
+        if between is None:
+            return None, IKResult(None, "collision", hits)
         path.append(result.q)
     return np.array(path), None
 

@@ -5,7 +5,9 @@ its paths (and, near the time limit, its successes) differ between runs; it chec
 not the food the gripper holds; and its path simplification alone took ~0.85 s per plan here, most
 of the cost of a move. Limits are counted in iterations, so a result does not depend on machine speed.
 
-Every edge is checked at `resolution` (the largest joint step between checks), from its start outward.
+Every edge is checked from its start outward, in steps of at most `resolution` in the weighted L1 norm
+(sum of weight x joint change): with weights bounding how far a joint moves any point of the robot, no
+point moves more than `resolution` metres between checks. Without weights, the largest joint change.
 """
 
 import itertools
@@ -22,13 +24,23 @@ class RRTSettings:
     # Largest tree edge (joint-space Euclidean norm). Long edges suit RRT-Connect here: on 69 real moves
     # that a straight line could not make, steps 0.5 / 1.0 / 2.0 solved 66 / 69 / 69 in 0.56 / 0.33 / 0.32 s.
     step: float = 1.5
-    resolution: float = 0.03  # largest per-joint change between collision checks along an edge
+    resolution: float = 0.02  # largest step between collision checks along an edge (see the module notes)
+    weights: tuple[float, ...] | None = None  # per joint; None: steps are measured by the largest joint change
     max_iterations: int = 1000  # extend-and-connect rounds before giving up
 
 
-def free_segment(is_free: IsFree, a: np.ndarray, b: np.ndarray, resolution: float) -> bool:
+def segment_steps(a: np.ndarray, b: np.ndarray, resolution: float, weights: tuple[float, ...] | None = None) -> int:
+    """Checks needed along a -> b so that consecutive ones are at most `resolution` apart."""
+    delta = np.abs(b - a)
+    span = float(np.max(delta)) if weights is None else float(np.dot(weights, delta))
+    return max(1, int(np.ceil(span / resolution)))
+
+
+def free_segment(
+    is_free: IsFree, a: np.ndarray, b: np.ndarray, resolution: float, weights: tuple[float, ...] | None = None
+) -> bool:
     """Whether the straight segment a -> b is free (the end included, the start assumed free)."""
-    steps = max(1, int(np.ceil(np.max(np.abs(b - a)) / resolution)))
+    steps = segment_steps(a, b, resolution, weights)
     return all(is_free(a + (b - a) * (i / steps)) for i in range(1, steps + 1))
 
 
@@ -72,7 +84,7 @@ def _extend(tree: _Tree, target: np.ndarray, is_free: IsFree, settings: RRTSetti
     distance = float(np.linalg.norm(delta))
     within = distance <= settings.step
     goal = target if within else start + delta * (settings.step / distance)
-    if not free_segment(is_free, start, goal, settings.resolution):
+    if not free_segment(is_free, start, goal, settings.resolution, settings.weights):
         return -1, TRAPPED
     return tree.add(goal.copy(), near), REACHED if within else ADVANCED
 
@@ -97,7 +109,7 @@ def rrt_connect(
     settings: RRTSettings = RRTSettings(),
 ) -> np.ndarray | None:
     """Waypoints from start to goal, every segment between them free, or None (start and goal must be free)."""
-    if free_segment(is_free, start, goal, settings.resolution):
+    if free_segment(is_free, start, goal, settings.resolution, settings.weights):
         return np.stack([start, goal])
     trees = (_Tree(start, 256), _Tree(goal, 256))
     for iteration in range(settings.max_iterations):
@@ -124,7 +136,7 @@ def shortcut(path: np.ndarray, is_free: IsFree, settings: RRTSettings) -> np.nda
         j = next(
             j
             for j in range(len(path) - 1, i, -1)
-            if j == i + 1 or free_segment(is_free, path[i], path[j], settings.resolution)
+            if j == i + 1 or free_segment(is_free, path[i], path[j], settings.resolution, settings.weights)
         )
         out.append(path[j])
         i = j

@@ -39,6 +39,24 @@ END_EFFECTOR = "gripper_link"
 # Arm folded beside the torso. The classic Fetch tuck (1.32, 1.4, -0.2, 1.72, 0, 1.66, 0) touches the
 # torso's convex hull in mplib, so the start pose folds the arm the other way, clear of it.
 TUCKED_ARM = (1.32, 0.7, 0.0, -2.0, 0.0, -0.57, 0.0)
+# How far (metres) any point of the robot, or of food up to 15 cm beyond the fingers, can move per unit
+# change of each joint: a bound on the sweep of a joint-space step. Measured by finite differences over
+# 300 random arm configurations on the collision hulls (yaw 1.13, shoulder pan 1.13, lift 1.01, upper-arm
+# roll 0.66, elbow 0.66, forearm roll 0.34, wrist flex 0.34, wrist roll 0.07), plus 0.15 for the food;
+# tests/robot checks the bound. Head and fingers never move while planning.
+SWEEP_RADII = {
+    "root_x_axis_joint": 1.0,
+    "root_y_axis_joint": 1.0,
+    "root_z_rotation_joint": 1.3,
+    "torso_lift_joint": 1.0,
+    "shoulder_pan_joint": 1.3,
+    "shoulder_lift_joint": 1.2,
+    "upperarm_roll_joint": 0.85,
+    "elbow_flex_joint": 0.85,
+    "forearm_roll_joint": 0.5,
+    "wrist_flex_joint": 0.5,
+    "wrist_roll_joint": 0.25,
+}
 SRDF_SAMPLES = 20000
 PREP_VERSION = "1"
 

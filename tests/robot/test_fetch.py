@@ -36,3 +36,35 @@ def test_mplib_loads_the_planning_files() -> None:
         q[names.index(joint)] = value
     q[names.index("torso_lift_joint")] = 0.2
     assert planner.check_for_self_collision(qpos=q) == []
+
+
+def test_sweep_radii_bound_how_far_any_robot_point_moves() -> None:
+    """Every collision vertex moves at most sum(radius x |joint change|) over a small joint-space step."""
+    import mplib
+
+    from pigi_sapien.motion.shapes import RobotShapes
+    from pigi_sapien.robot.fetch import SWEEP_RADII
+
+    files = fetch_files()
+    planner = mplib.Planner(urdf=str(files.planning_urdf), srdf=str(files.srdf), move_group=END_EFFECTOR)
+    shapes = RobotShapes(planner.robot)
+    vertices = [np.asarray(o.get_collision_geometry().get_vertices()) for o in shapes.objects]
+    names = list(planner.user_joint_names)
+    weights = np.array([SWEEP_RADII.get(n, 0.0) for n in names])
+    moving = weights > 0
+    lower = np.clip(planner.joint_limits[:, 0], -np.pi, np.pi)
+    upper = np.clip(planner.joint_limits[:, 1], -np.pi, np.pi)
+
+    def points(q: np.ndarray) -> np.ndarray:
+        shapes.place(q)
+        return np.concatenate(
+            [v @ o.get_rotation().T + o.get_translation() for o, v in zip(shapes.objects, vertices, strict=True)]
+        )
+
+    rng = np.random.default_rng(1)
+    for _ in range(100):
+        q = rng.uniform(lower, upper)
+        step = np.zeros(len(names))
+        step[moving] = rng.normal(0.0, 0.01, int(moving.sum()))
+        moved = float(np.max(np.linalg.norm(points(q + step) - points(q), axis=1)))
+        assert moved <= float(np.dot(weights, np.abs(step))) + 1e-9
