@@ -6,13 +6,16 @@
    refining the first skeletons of a few problems asked (solved count and time per query).
 3. Moves: on the moves those refinements asked for that a straight line cannot make, with the scene as
    it was at each: whole-body RRT-Connect (what `plan_path` does) at several step sizes, and planning in
-   stages (fold the arm, drive, unfold), each with three seeds (solved count, mean and median seconds).
+   stages (fold the arm, drive, unfold), each with three seeds (solved count, mean and median seconds);
+   and mplib's OMPL RRT-Connect, with and without its path simplification, each path it finds re-checked
+   at the 2 cm sweep the project uses (OMPL checks motions at its own, coarser resolution).
 
 Queries are logged by wrapping the functions refinement calls, so they are the real distribution.
 Run: `.venv/bin/python scripts/bench_motion.py` (about 10 minutes on 2 cores).
 """
 
 import argparse
+import itertools
 import statistics
 import time
 from dataclasses import dataclass
@@ -143,21 +146,24 @@ def move_planners(moves: list[tuple[Context, MoveQuery]]) -> None:
     hard = []
     for ctx, move in moves:
         ctx.restore(move.snapshot)
-        if (
-            paths.GroupPlanner(ctx.world, paths.WHOLE_BODY, np.random.default_rng(0)).plan(
-                move.start, move.goal, paths.STRAIGHT
-            )
-            is None
-        ):
+        if paths.straight_path(ctx.world, move.start, move.goal)[0] is None:
             hard.append((ctx, move))
     print(f"moves: {len(moves)} asked for, {len(moves) - len(hard)} straight lines; the other {len(hard)}:")
     variants: list[tuple[str, object]] = [
         (f"whole-body RRT step {step}", RRTSettings(step=step, resolution=paths.SWEEP_STEP, max_iterations=1000))
         for step in (0.5, 1.0, 1.5, 2.0)
     ]
+    variants += [
+        (
+            f"whole-body RRT step 1.5, trees checked at {coarse * 100:.0f} cm (lazy), path at 2 cm",
+            RRTSettings(step=1.5, resolution=paths.SWEEP_STEP, max_iterations=1000, search_resolutions=(coarse,)),
+        )
+        for coarse in (0.08, 0.15, 0.25, 0.4)
+    ]
+    variants.append(("project (trees at 25 cm, then 8 cm), path at 2 cm", paths.MOVE))
     variants.append(("staged: fold arm, drive, unfold (each 200 iterations), then whole body", "staged"))
     for label, settings in variants:
-        outcomes = []
+        outcomes: list[tuple[bool, float]] = []
         for ctx, move in hard:
             for seed in range(3):
                 ctx.restore(move.snapshot)
@@ -169,11 +175,47 @@ def move_planners(moves: list[tuple[Context, MoveQuery]]) -> None:
                     group = paths.GroupPlanner(ctx.world, paths.WHOLE_BODY, rng)
                     found = group.plan(move.start, move.goal, settings)  # type: ignore[arg-type]
                 outcomes.append((found is not None, time.perf_counter() - t0))
-        times = [t for _, t in outcomes]
-        print(
-            f"  {label}: {sum(ok for ok, _ in outcomes)}/{len(outcomes)} solved, "
-            f"mean {statistics.mean(times):.2f} s, median {statistics.median(times):.2f} s"
-        )
+        _report(label, outcomes)
+    ompl(hard)
+
+
+def _report(label: str, outcomes: list[tuple[bool, float]], extra: str = "") -> None:
+    times = [t for _, t in outcomes]
+    print(
+        f"  {label}: {sum(ok for ok, _ in outcomes)}/{len(outcomes)} solved, "
+        f"mean {statistics.mean(times):.2f} s, median {statistics.median(times):.2f} s{extra}"
+    )
+
+
+def ompl(hard: list[tuple[Context, MoveQuery]]) -> None:
+    """mplib 0.1.1's OMPL RRT-Connect (what the project used first), its paths re-checked at the 2 cm sweep."""
+    for simplify in (False, True):
+        outcomes: list[tuple[bool, float]] = []
+        colliding = 0
+        for ctx, move in hard:
+            ctx.restore(move.snapshot)
+            world = ctx.world
+            planning_world = world.planner.planning_world
+            names = [f"{owner}/{i}" for i, owner in enumerate(world.obstacles.owners)]
+            for name, obj in zip(names, world.obstacles.objects, strict=True):
+                planning_world.set_normal_object(name, obj)
+            group = np.asarray(world.planner.move_group_joint_indices)
+            for _ in range(3):
+                world.planner.robot.set_qpos(move.start, True)
+                t0 = time.perf_counter()
+                status, found = world.planner.planner.plan(
+                    move.start[group], [move.goal[group]], time=1.5, range=0.15, no_simplification=not simplify
+                )
+                outcomes.append((status.startswith("Exact"), time.perf_counter() - t0))
+                if outcomes[-1][0]:
+                    full = np.tile(move.start, (len(found), 1))
+                    full[:, group] = found
+                    free = all(paths.straight_path(world, a, b)[0] is not None for a, b in itertools.pairwise(full))
+                    colliding += not free
+            for name in names:
+                planning_world.remove_normal_object(name)
+        label = f"OMPL RRT-Connect via mplib, {'simplified' if simplify else 'not simplified'}"
+        _report(label, outcomes, f"; {colliding} of the paths found collide when checked at 2 cm")
 
 
 def staged(ctx: Context, move: MoveQuery, rng: np.random.Generator) -> np.ndarray | None:

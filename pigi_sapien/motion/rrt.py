@@ -12,7 +12,7 @@ point moves more than `resolution` metres between checks. Without weights, the l
 
 import itertools
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -26,6 +26,7 @@ class RRTSettings:
     step: float = 1.5
     resolution: float = 0.02  # largest step between collision checks along an edge (see the module notes)
     weights: tuple[float, ...] | None = None  # per joint; None: steps are measured by the largest joint change
+    search_resolutions: tuple[float, ...] = ()  # coarser checks while growing the trees, tried in turn (rrt_connect)
     max_iterations: int = 1000  # extend-and-connect rounds before giving up
 
 
@@ -108,9 +109,36 @@ def rrt_connect(
     rng: np.random.Generator,
     settings: RRTSettings = RRTSettings(),
 ) -> np.ndarray | None:
-    """Waypoints from start to goal, every segment between them free, or None (start and goal must be free)."""
+    """Waypoints from start to goal, every segment between them free, or None (start and goal must be free).
+
+    Lazy checking: for each of `search_resolutions` in turn, the trees are grown checking edges that
+    coarsely and the smoothed path is then checked at `resolution`; a path that fails that check is
+    dropped and the next (finer) search tried, the last one at `resolution` throughout. Every returned
+    segment is free at `resolution`."""
     if free_segment(is_free, start, goal, settings.resolution, settings.weights):
         return np.stack([start, goal])
+    for resolution in settings.search_resolutions:
+        coarse = replace(settings, resolution=resolution)
+        path = _search(is_free, start, goal, lower, upper, rng, coarse)
+        if path is None:
+            return None  # coarse checks accept more edges: a finer search would hardly find more room
+        path = shortcut(path, is_free, coarse)
+        if all(free_segment(is_free, a, b, settings.resolution, settings.weights) for a, b in itertools.pairwise(path)):
+            return path
+    path = _search(is_free, start, goal, lower, upper, rng, settings)
+    return shortcut(path, is_free, settings) if path is not None else None
+
+
+def _search(
+    is_free: IsFree,
+    start: np.ndarray,
+    goal: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    rng: np.random.Generator,
+    settings: RRTSettings,
+) -> np.ndarray | None:
+    """RRT-Connect proper: grow a tree from each end until they meet; the raw path through both."""
     trees = (_Tree(start, 256), _Tree(goal, 256))
     for iteration in range(settings.max_iterations):
         grow, other = trees[iteration % 2], trees[1 - iteration % 2]
@@ -123,8 +151,7 @@ def rrt_connect(
             continue
         halves = (grow.branch(index), other.branch(meet))
         from_start, from_goal = halves if grow is trees[0] else halves[::-1]
-        path = np.array(from_start[::-1] + from_goal[1:])
-        return shortcut(path, is_free, settings)
+        return np.array(from_start[::-1] + from_goal[1:])
     return None
 
 

@@ -1,8 +1,10 @@
 """RRT-Connect on its own: a plane with a wall, checked by an independent dense test of every segment."""
 
+import itertools
+
 import numpy as np
 
-from pigi_sapien.motion.rrt import RRTSettings, densify, free_segment, rrt_connect, shortcut
+from pigi_sapien.motion.rrt import RRTSettings, densify, free_segment, rrt_connect, segment_steps, shortcut
 
 LOWER, UPPER = np.array([0.0, 0.0]), np.array([10.0, 10.0])
 
@@ -18,7 +20,7 @@ def wall_with_gap(gap: bool):  # type: ignore[no-untyped-def]
 
 
 def densely_free(is_free, path: np.ndarray) -> bool:  # type: ignore[no-untyped-def]
-    return all(is_free(q) for a, b in zip(path[:-1], path[1:], strict=True) for q in np.linspace(a, b, 400))
+    return all(is_free(q) for a, b in itertools.pairwise(path) for q in np.linspace(a, b, 400))
 
 
 def test_a_path_goes_through_the_gap_and_every_segment_is_free() -> None:
@@ -44,7 +46,13 @@ def test_the_same_seed_gives_the_same_path() -> None:
 def test_no_path_through_a_closed_wall_within_the_iteration_limit() -> None:
     settings = RRTSettings(step=1.5, resolution=0.02, max_iterations=300)
     path = rrt_connect(
-        wall_with_gap(False), np.array([1.0, 1.0]), np.array([9.0, 1.0]), LOWER, UPPER, np.random.default_rng(0), settings
+        wall_with_gap(False),
+        np.array([1.0, 1.0]),
+        np.array([9.0, 1.0]),
+        LOWER,
+        UPPER,
+        np.random.default_rng(0),
+        settings,
     )
     assert path is None
 
@@ -72,3 +80,22 @@ def test_free_segment_checks_the_end_and_densify_bounds_the_spacing() -> None:
     dense = densify(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 2.0]]), 0.3)
     assert np.max(np.abs(np.diff(dense, axis=0))) <= 0.3 + 1e-12
     assert np.array_equal(dense[-1], [1.0, 2.0])
+
+
+def test_lazy_search_never_returns_a_path_through_a_thin_wall() -> None:
+    """Trees checked at 0.5 would step through a 5 cm wall; the path is checked at 0.02 before it is returned."""
+
+    def is_free(q: np.ndarray) -> bool:
+        return not (5.0 <= q[0] <= 5.05 and not 8.0 <= q[1] <= 9.0)
+
+    start, goal = np.array([1.0, 1.0]), np.array([9.0, 1.0])
+    lazy = RRTSettings(step=1.5, resolution=0.02, max_iterations=3000, search_resolutions=(0.5,))
+    for seed in range(5):
+        path = rrt_connect(is_free, start, goal, LOWER, UPPER, np.random.default_rng(seed), lazy)
+        assert path is not None and densely_free(is_free, path)
+
+
+def test_weighted_steps_bound_the_weighted_sweep() -> None:
+    a, b = np.zeros(3), np.array([0.3, -0.2, 0.1])
+    assert segment_steps(a, b, 0.1) == 3  # largest change 0.3
+    assert segment_steps(a, b, 0.1, (1.0, 2.0, 0.0)) == 7  # 0.3 + 0.4
