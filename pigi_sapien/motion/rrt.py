@@ -119,27 +119,27 @@ def rrt_connect(
         return np.stack([start, goal])
     for resolution in settings.search_resolutions:
         coarse = replace(settings, resolution=resolution)
-        path = _search(is_free, start, goal, lower, upper, rng, coarse)
+        path = _search(is_free, (start, goal), (lower, upper), rng, coarse)
         if path is None:
             return None  # coarse checks accept more edges: a finer search would hardly find more room
         path = shortcut(path, is_free, coarse)
         if all(free_segment(is_free, a, b, settings.resolution, settings.weights) for a, b in itertools.pairwise(path)):
             return path
-    path = _search(is_free, start, goal, lower, upper, rng, settings)
+    path = _search(is_free, (start, goal), (lower, upper), rng, settings)
     return shortcut(path, is_free, settings) if path is not None else None
 
 
 def _search(
     is_free: IsFree,
-    start: np.ndarray,
-    goal: np.ndarray,
-    lower: np.ndarray,
-    upper: np.ndarray,
+    ends: tuple[np.ndarray, np.ndarray],
+    box: tuple[np.ndarray, np.ndarray],
     rng: np.random.Generator,
     settings: RRTSettings,
 ) -> np.ndarray | None:
-    """RRT-Connect proper: grow a tree from each end until they meet; the raw path through both."""
-    trees = (_Tree(start, 256), _Tree(goal, 256))
+    """RRT-Connect proper: grow a tree from each end until they meet; the raw path through both.
+    Samples are drawn uniformly in the box (lower, upper)."""
+    lower, upper = box
+    trees = (_Tree(ends[0], 256), _Tree(ends[1], 256))
     for iteration in range(settings.max_iterations):
         grow, other = trees[iteration % 2], trees[1 - iteration % 2]
         sample = rng.uniform(lower, upper)
