@@ -101,9 +101,9 @@ def plan_grasp(
                 free.append(grasp)
         if not free:
             continue
-        seed, hits = free_seed(world, q, centre, approach, rng)
-        if seed is None:
-            failures.append(IKResult(None, "collision", [Collision("base_link", h) for h in hits]))
+        seed = free_seed(world, q, centre, approach, rng)
+        if isinstance(seed, IKResult):
+            failures.append(seed)
             continue
         robot_independent = False
         for grasp in free:
@@ -116,10 +116,7 @@ def plan_grasp(
                 failures.append(pre)
                 continue
             return GraspPlan(pre.q, at_grasp.q, grasp, food_pose.inv() * grasp)
-    failure = Failure.summarise(failures)
-    if robot_independent:
-        failure.blockers = frozenset({food, *(c.obstacle for r in failures for c in r.collisions)})
-    return failure
+    return Failure.summarise(failures, blockers={food} if robot_independent else None)
 
 
 LIFT = 0.025  # metres the food is raised before the retreat

@@ -95,9 +95,9 @@ def _reach(ctx: Context, region: str, gripper: sapien.Pose, failures: list[IKRes
     base_xy = ctx.q[[ctx.world.index("root_x_axis_joint"), ctx.world.index("root_y_axis_joint")]]
     yaw = approach_yaw(ctx.built, region, np.asarray(gripper.p), base_xy)
     for _ in range(3):
-        seed, hits = free_seed(ctx.world, ctx.q, np.asarray(gripper.p), yaw, ctx.rng)
-        if seed is None:
-            failures.append(IKResult(None, "collision", [Collision("base_link", h) for h in hits]))
+        seed = free_seed(ctx.world, ctx.q, np.asarray(gripper.p), yaw, ctx.rng)
+        if isinstance(seed, IKResult):
+            failures.append(seed)
             continue
         at = solve_ik(ctx.world, gripper, seed, ctx.rng, free_joints=ARM, tries=3)
         if at.q is not None:
@@ -220,7 +220,4 @@ def bind_place(
             ],
             changed=frozenset({food}),
         )
-    failure = Failure.summarise(failures, causes)
-    if robot_independent:
-        failure.blockers = frozenset({food, *(c.obstacle for r in failures for c in r.collisions)})
-    return failure
+    return Failure.summarise(failures, causes, blockers={food} if robot_independent else None)

@@ -146,9 +146,8 @@ def bind_pull(ctx: Context, fridge: str, door_name: str, samples: int = 10) -> B
     swing = math.copysign(min(abs(limit - start), MAX_SWING), limit - start)
     blocked = _sweep_blockers(ctx, door, start, start + OPENING[0] * swing)
     if blocked:
-        failure = Failure.summarise([IKResult(None, "collision", [Collision(door.name, b) for b in blocked])])
-        failure.blockers = frozenset({door.name, *blocked})
-        return failure
+        swept = IKResult(None, "collision", [Collision(door.name, b) for b in blocked])
+        return Failure.summarise([swept], blockers={door.name})
     failures: list[IKResult] = []
     causes: dict[str, int] = {}
     for _ in range(samples):
@@ -156,9 +155,9 @@ def bind_pull(ctx: Context, fridge: str, door_name: str, samples: int = 10) -> B
         goal = start + float(ctx.rng.uniform(*OPENING)) * swing
         middle = door.handle((start + goal) / 2)
         n = door.normal(start)
-        seed, hits = free_seed(ctx.world, ctx.q, middle, math.atan2(-n[1], -n[0]), ctx.rng, near=0.5, far=0.85)
-        if seed is None:
-            failures.append(IKResult(None, "collision", [Collision("base_link", h) for h in hits]))
+        seed = free_seed(ctx.world, ctx.q, middle, math.atan2(-n[1], -n[0]), ctx.rng, near=0.5, far=0.85)
+        if isinstance(seed, IKResult):
+            failures.append(seed)
             continue
         _set_door(ctx, door, start)
         at = _handle_ik(ctx, door, door.grasp(start), seed, tries=4)

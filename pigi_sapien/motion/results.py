@@ -1,5 +1,6 @@
 """What binding an action yields: path segments for the solution, bound values, or a named failure."""
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -34,8 +35,20 @@ class Failure:
     blockers: frozenset[str] | None = None
 
     @staticmethod
-    def summarise(results: list[IKResult], extra: dict[str, int] | None = None) -> "Failure":
-        """The most common cause: the obstacle hit by most samples, else other causes, else no IK."""
+    def summarise(
+        results: list[IKResult], extra: dict[str, int] | None = None, blockers: Iterable[str] | None = None
+    ) -> "Failure":
+        """The most common cause: the obstacle hit by most samples, else other causes, else no IK.
+
+        With `blockers` (the failure is independent of the robot), the failure's blockers are those
+        objects and every obstacle the results hit."""
+        failure = Failure._most_common(results, extra)
+        if blockers is not None:
+            failure.blockers = frozenset({*blockers, *(c.obstacle for r in results for c in r.collisions)})
+        return failure
+
+    @staticmethod
+    def _most_common(results: list[IKResult], extra: dict[str, int] | None) -> "Failure":
         counts: dict[str, int] = dict(extra or {})
         for r in results:
             keys = (

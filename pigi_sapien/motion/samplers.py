@@ -5,7 +5,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pigi_sapien.motion.collision_world import CollisionWorld
+from pigi_sapien.motion.collision_world import Collision, CollisionWorld
+from pigi_sapien.motion.kinematics import IKResult
 from pigi_sapien.world.builder import BuiltScene
 from pigi_sapien.world.crops import entity_points
 from pigi_sapien.world.sampler import object_geometry
@@ -82,16 +83,16 @@ def free_seed(
     yaw: float,
     rng: np.random.Generator,
     **ranges: float,
-) -> tuple[np.ndarray | None, list[str]]:
+) -> np.ndarray | IKResult:
     """An IK seed: q with a sampled base and torso (`sample_base`) where the robot's body touches nothing.
 
-    Returns the seed, or None and what the rejected bases hit. The body's check needs no IK, so a base
-    inside a table costs ~0.1 ms instead of a failed IK."""
+    Returns the seed, or a collision result naming what the rejected bases hit. The body's check needs
+    no IK, so a base inside a table costs ~0.1 ms instead of a failed IK."""
     hits: list[str] = []
     for _ in range(BASE_DRAWS):
         seed = seed_at_base(world.joint_names, q, sample_base(target, yaw, rng, **ranges))
         blocked = world.body_collisions(seed)
         if not blocked:
-            return seed, hits
+            return seed
         hits += blocked
-    return None, hits
+    return IKResult(None, "collision", [Collision("base_link", h) for h in hits])
