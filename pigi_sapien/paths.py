@@ -3,6 +3,8 @@
 import os
 from pathlib import Path
 
+from pigi_sapien.errors import PigiError
+
 PACKAGE_DIR = Path(__file__).resolve().parent
 REPO_DIR = PACKAGE_DIR.parent
 PARTNET_ASSETS_DIR = REPO_DIR / "partnet_assets"
@@ -13,7 +15,10 @@ def cache_dir() -> Path:
     """Derived files (robot planning URDF, convex pieces): `$PIGI_CACHE_DIR`, else `~/.cache/pigi_sapien`."""
     env = os.environ.get("PIGI_CACHE_DIR")
     base = Path(env) if env else Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "pigi_sapien"
-    base.mkdir(parents=True, exist_ok=True)
+    try:
+        base.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise PigiError(f"cannot use the cache folder {base} ({exc.strerror}); set PIGI_CACHE_DIR") from None
     return base
 
 

@@ -30,6 +30,7 @@ from pigi_sapien.motion.refine import BoundPlan, Budget, sample_plan
 from pigi_sapien.motion.rrt import RRTSettings
 from pigi_sapien.paths import TASKS_DIR
 from pigi_sapien.planning.forbid_search import ForbidSearch
+from pigi_sapien.planning.registry import PlannerDefaults
 from pigi_sapien.robot.fetch import ARM_JOINTS, BASE_JOINTS, TUCKED_ARM
 from pigi_sapien.world.realise import realise
 
@@ -110,8 +111,10 @@ def log_queries(tasks: list[str], seeds: int, skeletons: int) -> tuple[list[tupl
             planner = ctx.world.planner
             model = planner.pinocchio_model
             planner.pinocchio_model = Recorder(model)
+            d = PlannerDefaults()
+            budget = Budget(seconds=d.skeleton_seconds, samples=d.skeleton_samples)
             for skeleton in ForbidSearch(problem).next_batch(skeletons):
-                if isinstance(sample_plan(ctx, problem, skeleton, Budget(seconds=40, samples=150)), BoundPlan):
+                if isinstance(sample_plan(ctx, problem, skeleton, budget), BoundPlan):
                     break
             planner.pinocchio_model = model
             ctx.restore(ctx.snapshot())

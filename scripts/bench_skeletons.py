@@ -13,13 +13,13 @@ from pigi_sapien.domain.extract import problem_from_spec
 from pigi_sapien.domain.problem import Problem
 from pigi_sapien.paths import TASKS_DIR
 from pigi_sapien.planning.forbid_search import ForbidSearch
-from pigi_sapien.world.sampler import sample_spec
+from pigi_sapien.world.sampler import layout_spec
 
 
 def benchmark_problem() -> tuple[int, Problem]:
     config = load_task(TASKS_DIR / "two_fridge_in.yaml")
     for seed in range(200):
-        problem = problem_from_spec(sample_spec(config, seed))
+        problem = problem_from_spec(layout_spec(config, seed))
         kinds = [o.kind for o in problem.objects]
         if (kinds.count("fridge"), kinds.count("door"), kinds.count("table"), kinds.count("food")) == (2, 4, 2, 3):
             return seed, problem

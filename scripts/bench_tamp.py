@@ -22,8 +22,9 @@ def run_one(job: tuple[str, int, float, bool]) -> dict[str, object]:
     from pigi_sapien.config.task import load_task
     from pigi_sapien.domain.extract import problem_from_spec
     from pigi_sapien.motion.context import Context
-    from pigi_sapien.motion.refine import BoundPlan, Budget, sample_plan
+    from pigi_sapien.motion.refine import Budget, refiner
     from pigi_sapien.paths import TASKS_DIR
+    from pigi_sapien.planning.registry import PlannerDefaults
     from pigi_sapien.planning.scorers import BaselineScorer
     from pigi_sapien.planning.tamp import batch_sorted_tamp
     from pigi_sapien.world.realise import realise
@@ -33,12 +34,9 @@ def run_one(job: tuple[str, int, float, bool]) -> dict[str, object]:
     realised = realise(load_task(TASKS_DIR / f"{task}.yaml"), seed)
     problem = problem_from_spec(realised.spec)
     ctx = Context.create(realised.built, seed)
-
-    def refine(skeleton):  # type: ignore[no-untyped-def]
-        bound = sample_plan(ctx, problem, skeleton, Budget(seconds=40, samples=150, backjump=backjump))
-        return (bound, "") if isinstance(bound, BoundPlan) else (None, str(bound))
-
-    result = batch_sorted_tamp(problem, BaselineScorer(), refine, k=100, timeout=timeout)
+    d = PlannerDefaults()
+    refine = refiner(ctx, problem, Budget(seconds=d.skeleton_seconds, samples=d.skeleton_samples, backjump=backjump))
+    result = batch_sorted_tamp(problem, BaselineScorer(), refine, k=d.k, timeout=timeout)
     return {
         "task": task,
         "seed": seed,

@@ -53,15 +53,7 @@ def load_catalog(root: Path) -> tuple[CatalogEntry, ...]:
     listing = root / "catalog.json"
     entries = []
     if listing.is_file():
-        try:
-            data = json.loads(listing.read_text())
-            for item in data["models"]:
-                size = item.get("size", {})
-                rule = SizeRule(size.get("measure", "none"), float(size.get("target", 1.0)))
-                entries.append(CatalogEntry(root, item["key"], item["kind"], item["name"], item["split"], rule))
-        except (KeyError, TypeError, ValueError) as exc:
-            raise AssetError(f"{listing}: malformed catalog ({exc})") from None
-        return tuple(entries)
+        return _read_listing(root, listing)
     for urdf in sorted(root.glob("**/mobility.urdf")):
         directory = urdf.parent
         key = str(directory.relative_to(root))
@@ -71,6 +63,37 @@ def load_catalog(root: Path) -> tuple[CatalogEntry, ...]:
         except ValueError:
             continue  # categories the kitchens do not use
         entries.append(CatalogEntry(root, key, kind, _name_for(kind, category), "train", DEFAULT_SIZE[kind]))
+    return tuple(entries)
+
+
+def _read_listing(root: Path, listing: Path) -> tuple[CatalogEntry, ...]:
+    """A `catalog.json`: {"models": [{"key", "kind", "name", "split", "size": {"measure", "target"}}, ...]}."""
+    try:
+        data = json.loads(listing.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise AssetError(f"{listing}: not a readable JSON catalog ({exc})") from None
+    models = data.get("models") if isinstance(data, dict) else None
+    if not isinstance(models, list):
+        raise AssetError(f"{listing}: malformed catalog (expected an object with a 'models' list)")
+    entries = []
+    for i, item in enumerate(models):
+        where = f"{listing}: malformed catalog entry models[{i}]"
+        if not isinstance(item, dict):
+            raise AssetError(f"{where}: expected an object, found {type(item).__name__}")
+        for name in ("key", "kind", "name", "split"):
+            if not isinstance(item.get(name), str):
+                raise AssetError(f"{where}: field '{name}' must be a string")
+        if item["kind"] not in DEFAULT_SIZE:
+            raise AssetError(f"{where}: unknown kind {item['kind']!r} (known: {', '.join(DEFAULT_SIZE)})")
+        size = item.get("size", {})
+        try:
+            measure, target = size.get("measure", "none"), float(size.get("target", 1.0))
+        except (AttributeError, TypeError, ValueError):
+            raise AssetError(f"{where}: field 'size' must be {{measure, target}}") from None
+        if measure not in ("height", "longest", "none") or not 0 < target < 100:
+            raise AssetError(f"{where}: field 'size' needs measure height|longest|none and a target in metres")
+        rule = SizeRule(measure, target)
+        entries.append(CatalogEntry(root, item["key"], item["kind"], item["name"], item["split"], rule))
     return tuple(entries)
 
 
@@ -97,6 +120,8 @@ def find_entry(root: Path, key: str) -> CatalogEntry:
 def select(root: Path, kind: Kind, split: str, keys: list[str] | None) -> list[CatalogEntry]:
     """Models of one kind: the named keys, else every model of the split ("all" for every split)."""
     if keys is not None:
+        if not keys:
+            raise AssetError(f"the {kind} pool names no models")
         entries = [find_entry(root, k) for k in keys]
         for entry in entries:
             if entry.kind != kind:

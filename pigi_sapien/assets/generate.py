@@ -7,7 +7,6 @@ right, varied size, colour and handle), 11 foods, 10 tables (0.5-0.9 m) and 5 hi
 
 import json
 import math
-import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -228,9 +227,10 @@ HELD_OUT_FRIDGES = ("fridge_07", "fridge_08", "fridge_09")
 
 
 def generate_all(root: Path) -> dict[str, object]:
-    """Rewrite every generated model under `root` and its `catalog.json`; returns the catalog."""
-    for category in ("Fridge", "Food", "Table", "Stapler"):
-        shutil.rmtree(root / category, ignore_errors=True)
+    """Write every generated model and `catalog.json` into the new folder `root`; returns the catalog.
+
+    `pigi assets generate` passes an `OutputFolder`'s staging folder, so an existing root is replaced
+    whole, and only when pigi wrote it."""
     entries: list[dict[str, object]] = []
 
     def add(category: str, spec: ModelSpec, kind: str, name: str, split: str) -> None:

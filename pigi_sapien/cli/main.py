@@ -1,184 +1,111 @@
-"""`pigi`: one command, with subcommands. User errors print one line and exit 2."""
+"""`pigi`: one command, with subcommands.
 
-import argparse
+Bad input prints one line and exits 2, before any work starts. Every command that writes does so
+through `OutputFolder`: it replaces only a folder pigi wrote, whole, and leaves nothing behind when it
+fails, is interrupted (Ctrl-C) or is terminated (SIGTERM).
+"""
+
 import logging
+import os
+import signal
 import sys
-from pathlib import Path
+from collections.abc import Iterator
+from contextlib import contextmanager
+from types import FrameType
 
+from pigi_sapien.cli.arguments import OneLineParser, positive_int, positive_seconds, seed
+from pigi_sapien.cli.commands import (
+    DEMO_SEED,
+    cmd_assets,
+    cmd_demo,
+    cmd_plan,
+    cmd_prepare,
+    cmd_render,
+    cmd_skeletons,
+)
 from pigi_sapien.errors import PigiError
-from pigi_sapien.paths import PARTNET_ASSETS_DIR, REPO_DIR, TASKS_DIR
+from pigi_sapien.planning.registry import PLANNERS, THRESHOLD_RULES, PlannerDefaults
 
-DEMO_TASK = TASKS_DIR / "two_fridge_in.yaml"
-DEMO_SEED = 0
-
-
-def _cmd_render(args: argparse.Namespace) -> int:
-    from pigi_sapien.cli.render import render_scene
-    from pigi_sapien.config.task import load_task
-
-    summary = render_scene(load_task(Path(args.task)), args.seed, Path(args.out))
-    print(
-        f"wrote {summary['out']}: scene.png, segmentation.png, {summary['crops']} crops "
-        f"({summary['visible']} visible), spec.json; goal {summary['goal']}; resampled {summary['resampled']}x"
-    )
-    return 0
+log = logging.getLogger("pigi_sapien")
 
 
-def _cmd_demo(args: argparse.Namespace) -> int:
-    """Render the default two_fridge_in scene, then plan it with the Baseline planner."""
-    out = Path(args.out or REPO_DIR / "outputs" / "demo")
-    render = argparse.Namespace(task=str(DEMO_TASK), seed=args.seed, out=str(out / "scene"))
-    _cmd_render(render)
-    plan = argparse.Namespace(
-        task=str(DEMO_TASK),
-        seed=args.seed,
-        planner="baseline",
-        oracle=None,
-        k=100,
-        timeout=args.timeout,
-        threshold="paper",
-        skeleton_seconds=40.0,
-        no_gif=False,
-        out=str(out / "plan"),
-    )
-    return _cmd_plan(plan)
+class Terminated(BaseException):
+    """SIGTERM, raised where the program is so that cleanup runs as for Ctrl-C."""
 
 
-def _cmd_skeletons(args: argparse.Namespace) -> int:
-    from pigi_sapien.config.task import load_task
-    from pigi_sapien.domain.extract import problem_from_spec
-    from pigi_sapien.domain.pddl import to_pddl_domain, to_pddl_problem
-    from pigi_sapien.planning.forbid_search import ForbidSearch
-    from pigi_sapien.world.sampler import sample_spec
-
-    if args.k < 1:
-        raise PigiError("-k must be at least 1")
-    problem = problem_from_spec(sample_spec(load_task(Path(args.task)), args.seed))
-    if args.pddl:
-        out = Path(args.pddl)
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "domain.pddl").write_text(to_pddl_domain())
-        (out / "problem.pddl").write_text(to_pddl_problem(problem))
-    search = ForbidSearch(problem, max_length=args.max_length)
-    skeletons = search.next_batch(args.k)
-    print(f"problem {problem.name}: goal {' & '.join(str(g) for g in problem.goal)}")
-    for i, skeleton in enumerate(skeletons, 1):
-        text = skeleton.compact if args.compact else str(skeleton)
-        print(f"{i:4d}  [{len(skeleton):2d}]  {text}")
-    if len(skeletons) < args.k:
-        print(f"no more skeletons up to length {search.exhausted_up_to} (max length {args.max_length})")
-    return 0
-
-
-def _cmd_plan(args: argparse.Namespace) -> int:
-    from pigi_sapien.cli.plan import PLANNERS, PlanOptions, plan_problem
-    from pigi_sapien.config.task import load_task
-
-    if args.planner not in PLANNERS:
-        raise PigiError(f"unknown planner {args.planner!r}; choose from {', '.join(PLANNERS)}")
-    if args.k < 1 or args.timeout <= 0:
-        raise PigiError("-k must be at least 1 and --timeout positive")
-    options = PlanOptions(
-        args.planner,
-        args.k,
-        args.timeout,
-        args.threshold,
-        args.skeleton_seconds,
-        oracle=Path(args.oracle) if args.oracle else None,
-        gif=not args.no_gif,
-    )
-    out = Path(args.out)
-    result = plan_problem(load_task(Path(args.task)), args.seed, options, out)
-    print(
-        f"{result.status} in {result.total_seconds:.1f} s (search {result.search_seconds:.2f} s, "
-        f"scoring {result.scoring_seconds:.2f} s, refinement {result.refine_seconds:.1f} s); "
-        f"skeletons found {result.skeletons_found}, refined {len(result.attempts)}, "
-        f"false positives {result.false_positives}"
-    )
-    for attempt in result.attempts:
-        mark = "ok " if attempt.feasible else "-- "
-        print(
-            f"  {mark}[{len(attempt.skeleton):2d}] {attempt.seconds:5.1f} s  {attempt.skeleton.compact}"
-            + (f"\n        {attempt.reason}" if attempt.reason else "")
-        )
-    if result.plan is not None:
-        print("plan:")
-        for action in result.plan.actions:
-            print(f"  {action}")
-    print(f"wrote {out}")
-    return 0 if result.plan is not None else 1
-
-
-def _cmd_prepare(args: argparse.Namespace) -> int:
-    from pigi_sapien.robot.fetch import fetch_files
-
-    files = fetch_files()
-    print(f"Fetch planning files ready: {files.planning_urdf.parent}")
-    return 0
-
-
-def _cmd_assets(args: argparse.Namespace) -> int:
-    from pigi_sapien.assets.catalog import load_catalog, resolve_root
-
-    if args.action == "generate":
-        from pigi_sapien.assets.generate import generate_all
-
-        catalog = generate_all(Path(args.root) if args.root else PARTNET_ASSETS_DIR)
-        print(f"generated {len(catalog['models'])} models")  # type: ignore[arg-type]
-        return 0
-    root = resolve_root(args.root or PARTNET_ASSETS_DIR)
-    for entry in load_catalog(root):
-        print(f"{entry.key:40s} {entry.kind:8s} {entry.name:10s} {entry.split}")
-    return 0
-
-
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="pigi", description="PIGINet task and motion planning in SAPIEN kitchens")
+def build_parser() -> OneLineParser:
+    defaults = PlannerDefaults()
+    parser = OneLineParser(prog="pigi", description="PIGINet task and motion planning in SAPIEN kitchens")
     parser.add_argument("-v", "--verbose", action="count", default=0, help="more logging (-v info, -vv debug)")
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("render", help="sample a scene and write its picture, segmentation and crops")
     p.add_argument("task", help="task YAML, e.g. tasks/two_fridge_in.yaml")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--out", required=True, help="output folder (replaced atomically)")
-    p.set_defaults(func=_cmd_render)
+    p.add_argument("--seed", type=seed, default=0)
+    p.add_argument("--out", required=True, help="a new folder, or one pigi wrote (replaced atomically)")
+    p.set_defaults(func=cmd_render)
 
     p = sub.add_parser("demo", help="render and plan the default two_fridge_in scene into outputs/demo")
-    p.add_argument("--seed", type=int, default=DEMO_SEED)
-    p.add_argument("--timeout", type=float, default=300.0)
-    p.add_argument("--out", default=None)
-    p.set_defaults(func=_cmd_demo)
+    p.add_argument("--seed", type=seed, default=DEMO_SEED)
+    p.add_argument("--timeout", type=positive_seconds, default=defaults.timeout)
+    p.add_argument("--out", default=None, help="default: outputs/demo in the repository")
+    p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser("skeletons", help="print distinct plan skeletons (FORBID-SEARCH) for a sampled problem")
     p.add_argument("task", help="task YAML")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("-k", type=int, default=20, help="how many skeletons")
-    p.add_argument("--max-length", type=int, default=30, help="longest plan, in actions (moves included)")
+    p.add_argument("--seed", type=seed, default=0)
+    p.add_argument("-k", type=positive_int, default=20, help="how many skeletons")
+    p.add_argument("--max-length", type=positive_int, default=defaults.max_length, help="longest plan, in actions")
     p.add_argument("--compact", action="store_true", help="drop continuous parameters")
-    p.add_argument("--pddl", default=None, help="also write domain.pddl and problem.pddl into this folder")
-    p.set_defaults(func=_cmd_skeletons)
+    p.add_argument("--pddl", default=None, help="also write domain.pddl and problem.pddl into this new folder")
+    p.set_defaults(func=cmd_skeletons)
 
     p = sub.add_parser("plan", help="plan a sampled problem with BATCH-SORTED-TAMP and write the solution")
     p.add_argument("task", help="task YAML")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--planner", default="baseline", help="baseline or oracle")
-    p.add_argument("--oracle", default=None, help="for --planner oracle: a plan.json of this problem's solution")
-    p.add_argument("-k", type=int, default=100, help="skeletons per batch")
-    p.add_argument("--timeout", type=float, default=300.0, help="seconds (the last refinement may run over)")
-    p.add_argument("--threshold", choices=["paper", "cascade", "none"], default="paper")
-    p.add_argument("--skeleton-seconds", type=float, default=40.0, help="refinement budget per skeleton")
+    p.add_argument("--seed", type=seed, default=0)
+    p.add_argument("--planner", choices=PLANNERS, default="baseline")
+    p.add_argument("--oracle", default=None, help="for --planner oracle: a solved plan.json of this problem")
+    p.add_argument("-k", type=positive_int, default=defaults.k, help="skeletons per batch")
+    p.add_argument("--timeout", type=positive_seconds, default=defaults.timeout, help="planning seconds in all")
+    p.add_argument("--threshold", choices=THRESHOLD_RULES, default=defaults.rule)
+    p.add_argument(
+        "--skeleton-seconds",
+        type=positive_seconds,
+        default=defaults.skeleton_seconds,
+        help="refinement time cap per skeleton",
+    )
     p.add_argument("--no-gif", action="store_true", help="skip rendering solution.gif")
-    p.add_argument("--out", required=True, help="output folder (replaced atomically)")
-    p.set_defaults(func=_cmd_plan)
+    p.add_argument("--out", required=True, help="a new folder, or one pigi wrote (replaced atomically)")
+    p.set_defaults(func=cmd_plan)
 
     p = sub.add_parser("prepare", help="build Fetch's derived planning files (cached)")
-    p.set_defaults(func=_cmd_prepare)
+    p.set_defaults(func=cmd_prepare)
 
     p = sub.add_parser("assets", help="list or regenerate the project's models")
     p.add_argument("action", choices=["list", "generate"])
     p.add_argument("--root", default=None, help="asset root (default: partnet_assets)")
-    p.set_defaults(func=_cmd_assets)
+    p.set_defaults(func=cmd_assets)
     return parser
+
+
+@contextmanager
+def _sigterm_as_exception() -> Iterator[None]:
+    def handler(signum: int, frame: FrameType | None) -> None:
+        raise Terminated
+
+    try:
+        previous = signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread: leave signals alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _one_line(message: object) -> str:
+    return " ".join(str(message).split())
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -187,14 +114,31 @@ def main(argv: list[str] | None = None) -> int:
     level = [logging.WARNING, logging.INFO, logging.DEBUG][min(args.verbose, 2)]
     logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s")
     try:
-        return int(args.func(args))
+        with _sigterm_as_exception():
+            return int(args.func(args))
     except PigiError as exc:
-        print(f"pigi: error: {exc}", file=sys.stderr)
+        print(f"pigi: error: {_one_line(exc)}", file=sys.stderr)
         return exc.exit_code
-    except KeyboardInterrupt:
-        print("pigi: interrupted", file=sys.stderr)
-        return 130
+    except BrokenPipeError:
+        # The reader went away (`pigi assets list | head`): stop quietly, as other command-line tools do.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
+
+
+def entry() -> None:
+    """The console script. Ctrl-C and SIGTERM unwind `main` (every output folder's staging is removed on
+    the way), then exit at once from inside the handler: freeing a SAPIEN scene that the signal caught
+    half-built crashes in its destructor, which would turn exit 130/143 into a segfault."""
+    try:
+        code = main()
+    except (KeyboardInterrupt, Terminated) as exc:
+        what, code = ("terminated", 143) if isinstance(exc, Terminated) else ("interrupted", 130)
+        print(f"pigi: {what}; unfinished output removed", file=sys.stderr)
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    sys.exit(code)
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()

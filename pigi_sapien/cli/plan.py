@@ -14,9 +14,9 @@ from pigi_sapien.config.task import TaskConfig
 from pigi_sapien.domain.extract import problem_from_spec
 from pigi_sapien.errors import PigiError
 from pigi_sapien.motion.context import Context
-from pigi_sapien.motion.refine import BoundPlan, Budget, sample_plan
+from pigi_sapien.motion.refine import BoundPlan, Budget, refiner
 from pigi_sapien.motion.solution import TimedSegment, time_plan, to_json
-from pigi_sapien.output_dir import atomic_output_dir
+from pigi_sapien.planning.registry import PLANNERS, PlannerDefaults
 from pigi_sapien.planning.scorers import BaselineScorer, OracleScorer, Scorer, ThresholdRule
 from pigi_sapien.planning.tamp import TampResult, batch_sorted_tamp
 from pigi_sapien.world.builder import build_scene
@@ -25,17 +25,17 @@ from pigi_sapien.world.replay import replay_frames
 from pigi_sapien.world.spec import SceneSpec
 
 log = logging.getLogger(__name__)
-PLANNERS = ("baseline", "oracle")
+_DEFAULTS = PlannerDefaults()
 
 
 @dataclass
 class PlanOptions:
     planner: str = "baseline"
-    k: int = 100
-    timeout: float = 300.0
-    rule: ThresholdRule = "paper"
-    skeleton_seconds: float = 40.0
-    skeleton_samples: int = 150
+    k: int = _DEFAULTS.k
+    timeout: float = _DEFAULTS.timeout
+    rule: ThresholdRule = _DEFAULTS.rule
+    skeleton_seconds: float = _DEFAULTS.skeleton_seconds
+    skeleton_samples: int = _DEFAULTS.skeleton_samples
     oracle: Path | None = None  # a plan.json whose solution skeleton the Oracle knows is feasible
     gif: bool = True
 
@@ -44,69 +44,110 @@ def make_scorer(options: PlanOptions) -> Scorer:
     if options.planner == "baseline":
         return BaselineScorer()
     if options.planner == "oracle":
-        if options.oracle is None or not options.oracle.is_file():
+        if options.oracle is None:
             raise PigiError("--planner oracle needs --oracle PLAN.json (a solved plan of this problem)")
-        data = json.loads(options.oracle.read_text())
-        feasible = tuple(tuple(a) for a in data["skeleton"]["tuples"])
-        return OracleScorer(frozenset({feasible}))
+        return OracleScorer(frozenset({read_solution_skeleton(options.oracle)}))
     raise PigiError(f"unknown planner {options.planner!r}; choose from {', '.join(PLANNERS)}")
 
 
+def read_solution_skeleton(path: Path) -> tuple[tuple[str, ...], ...]:
+    """The learner view (action tuples) of the skeleton that a solved `plan.json` bound."""
+    where = f"--oracle {path}"
+    try:
+        data = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise PigiError(f"{where}: file not found") from None
+    except IsADirectoryError:
+        raise PigiError(f"{where} is a folder; give the plan.json inside it") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise PigiError(f"{where}: cannot read it ({exc})") from None
+    except json.JSONDecodeError as exc:
+        raise PigiError(f"{where}: not valid JSON (line {exc.lineno}: {exc.msg})") from None
+    if not isinstance(data, dict):
+        raise PigiError(f"{where}: expected the JSON object that pigi plan writes, found a {type(data).__name__}")
+    if data.get("status") != "solved" or "skeleton" not in data:
+        raise PigiError(f"{where}: that run did not solve its problem (status {data.get('status')!r}); no skeleton")
+    tuples = data["skeleton"].get("tuples") if isinstance(data["skeleton"], dict) else None
+    if (
+        not isinstance(tuples, list)
+        or not tuples
+        or not all(isinstance(t, list) and t and all(isinstance(x, str) for x in t) for t in tuples)
+    ):
+        raise PigiError(f"{where}: field 'skeleton.tuples' must be a non-empty list of string lists")
+    return tuple(tuple(t) for t in tuples)
+
+
 def plan_problem(config: TaskConfig, seed: int, options: PlanOptions, out: Path) -> TampResult[BoundPlan]:
+    """Sample the problem, plan it, and write the results into the (staging) folder `out`."""
     scorer = make_scorer(options)
     realised = realise(config, seed)
     problem = problem_from_spec(realised.spec)
     ctx = Context.create(realised.built, seed)
-    budget = Budget(options.skeleton_seconds, options.skeleton_samples)
-
-    def refine(skeleton):  # type: ignore[no-untyped-def]
-        bound = sample_plan(ctx, problem, skeleton, budget)
-        return (bound, "") if isinstance(bound, BoundPlan) else (None, str(bound))
-
+    refine = refiner(ctx, problem, Budget(options.skeleton_seconds, options.skeleton_samples))
     result = batch_sorted_tamp(problem, scorer, refine, k=options.k, timeout=options.timeout, rule=options.rule)
     _write(out, realised.spec.to_json(), problem.to_json(), result, ctx, options)
     return result
 
 
+def report(result: TampResult[BoundPlan], out: Path) -> None:
+    """Print the time split, every refined skeleton with its failure, and the bound plan."""
+    print(
+        f"{result.status} in {result.total_seconds:.1f} s (search {result.search_seconds:.2f} s, "
+        f"scoring {result.scoring_seconds:.2f} s, refinement {result.refine_seconds:.1f} s); "
+        f"skeletons found {result.skeletons_found}, refined {len(result.attempts)}, "
+        f"false positives {result.false_positives}"
+    )
+    for attempt in result.attempts:
+        mark = "ok " if attempt.feasible else "-- "
+        print(
+            f"  {mark}[{len(attempt.skeleton):2d}] {attempt.seconds:5.1f} s  {attempt.skeleton.compact}"
+            + (f"\n        {attempt.reason}" if attempt.reason else "")
+        )
+    if result.plan is not None:
+        print("plan:")
+        for action in result.plan.actions:
+            print(f"  {action}")
+    print(f"wrote {out}")
+
+
 def _write(
-    out: Path, spec_json: str, problem_json: str, result: TampResult[BoundPlan], ctx: Context, options: PlanOptions
+    tmp: Path, spec_json: str, problem_json: str, result: TampResult[BoundPlan], ctx: Context, options: PlanOptions
 ) -> None:
-    with atomic_output_dir(out) as tmp:
-        (tmp / "spec.json").write_text(spec_json + "\n")
-        (tmp / "problem.json").write_text(problem_json + "\n")
-        summary = {
-            "status": result.status,
-            "seconds": {
-                "search": result.search_seconds,
-                "scoring": result.scoring_seconds,
-                "refinement": result.refine_seconds,
-                "total": result.total_seconds,
-            },
-            "skeletons_found": result.skeletons_found,
-            "batches": result.batches,
-            "false_positives": result.false_positives,
-            "attempts": [
-                {
-                    "skeleton": a.skeleton.compact,
-                    "length": len(a.skeleton),
-                    "score": a.score,
-                    "feasible": a.feasible,
-                    "seconds": a.seconds,
-                    "failure": a.reason,
-                }
-                for a in result.attempts
-            ],
-        }
-        if result.plan is not None:
-            plan = result.plan
-            timed = time_plan(plan)
-            summary["skeleton"] = {**plan.skeleton.to_json(), "tuples": [list(t) for t in plan.skeleton.tuples]}
-            summary["actions"] = [str(a) for a in plan.actions]
-            summary["values"] = plan.values
-            (tmp / "trajectory.json").write_text(json.dumps(to_json(timed, ctx.world.joint_names)) + "\n")
-            if options.gif:
-                _gif(tmp / "solution.gif", spec_json, plan, timed, ctx)
-        (tmp / "plan.json").write_text(json.dumps(summary, indent=1) + "\n")
+    (tmp / "spec.json").write_text(spec_json + "\n")
+    (tmp / "problem.json").write_text(problem_json + "\n")
+    summary = {
+        "status": result.status,
+        "seconds": {
+            "search": result.search_seconds,
+            "scoring": result.scoring_seconds,
+            "refinement": result.refine_seconds,
+            "total": result.total_seconds,
+        },
+        "skeletons_found": result.skeletons_found,
+        "batches": result.batches,
+        "false_positives": result.false_positives,
+        "attempts": [
+            {
+                "skeleton": a.skeleton.compact,
+                "length": len(a.skeleton),
+                "score": a.score,
+                "feasible": a.feasible,
+                "seconds": a.seconds,
+                "failure": a.reason,
+            }
+            for a in result.attempts
+        ],
+    }
+    if result.plan is not None:
+        plan = result.plan
+        timed = time_plan(plan)
+        summary["skeleton"] = {**plan.skeleton.to_json(), "tuples": [list(t) for t in plan.skeleton.tuples]}
+        summary["actions"] = [str(a) for a in plan.actions]
+        summary["values"] = plan.values
+        (tmp / "trajectory.json").write_text(json.dumps(to_json(timed, ctx.world.joint_names)) + "\n")
+        if options.gif:
+            _gif(tmp / "solution.gif", spec_json, plan, timed, ctx)
+    (tmp / "plan.json").write_text(json.dumps(summary, indent=1) + "\n")
 
 
 def _gif(path: Path, spec_json: str, plan: BoundPlan, timed: list[TimedSegment], ctx: Context) -> None:

@@ -16,7 +16,7 @@ class ModelPool(Strict):
     """Where a kind of model comes from: a PartNet-Mobility root and, optionally, explicit model keys."""
 
     root: str | None = None  # default: assets.root; relative paths are relative to the repository
-    models: list[str] | None = None  # e.g. ["MiniFridge/10797"]; default: the catalog's split
+    models: list[str] | None = Field(None, min_length=1)  # e.g. ["MiniFridge/10797"]; default: the catalog's split
     split: Literal["train", "heldout", "unseen_category", "all"] | None = None
 
 
@@ -50,6 +50,9 @@ class SceneConfig(Strict):
             lo, hi = getattr(self, name)
             if not 0 <= lo <= hi:
                 raise ValueError(f"{name} must be [min, max] with 0 <= min <= max")
+        lo_d, hi_d = self.robot_distance
+        if not 0.3 <= lo_d <= hi_d <= 3.0:
+            raise ValueError("robot_distance must be [min, max] metres with 0.3 <= min <= max <= 3.0")
         return self
 
 

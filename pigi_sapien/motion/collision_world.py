@@ -10,6 +10,7 @@ it. (mplib 0.1.1 checks its own "attached tool" only against point clouds, never
 objects, PlanningWorld::collideWithOthers, so that could not be used.)
 """
 
+import time
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -95,9 +96,16 @@ def _ignored(name: str, ignore: tuple[str, ...]) -> bool:
     return any(name.startswith(i) for i in ignore)
 
 
+class OutOfTime(Exception):
+    """A check was asked for after `CollisionWorld.deadline`: refinement stops wherever it is."""
+
+
 class CollisionWorld:
     def __init__(self, built: BuiltScene) -> None:
         self.built = built
+        # perf_counter() time after which every check raises OutOfTime. Every binder, IK and motion planner
+        # checks collisions often (sub-millisecond each), so this stops refinement within moments of it.
+        self.deadline: float | None = None
         self.planner = _planner()
         self.robot = RobotShapes(self.planner.robot)
         self.joint_names: list[str] = list(self.planner.user_joint_names)
@@ -168,11 +176,16 @@ class CollisionWorld:
             self.sync([food])
 
     # --- checks ---------------------------------------------------------------------------------------
+    def _check_time(self) -> None:
+        if self.deadline is not None and time.perf_counter() > self.deadline:
+            raise OutOfTime
+
     def collisions(self, q: np.ndarray, ignore: tuple[str, ...] = (), ignore_held: bool = False) -> list[Collision]:
         """Every contact of the robot (and what it holds) at q (mplib order), grouped by scene object.
 
         Obstacles whose names start with an entry of `ignore` do not count; with `ignore_held`, contacts
         of the held object do not count either (it may touch its support while being lifted)."""
+        self._check_time()
         centres = self.robot.place(q)
         found = {(link, "self"): Collision(link, "self") for link in self.robot.self_contacts(centres)}
         for link, owner in self.robot.contacts(centres, self.obstacles):
@@ -187,6 +200,7 @@ class CollisionWorld:
     def body_collisions(self, q: np.ndarray) -> list[str]:
         """Scene objects the robot's body (base, torso, head; not the arm) touches at q: a base sample
         that fails this needs no IK."""
+        self._check_time()
         centres = self.robot.place(q)
         return sorted({owner for _, owner in self.robot.contacts(centres, self.obstacles, self._body)})
 
@@ -194,6 +208,7 @@ class CollisionWorld:
         """Other scene objects that object `name` (e.g. a door being swung) intersects now.
 
         Parts of the same fridge are skipped: a door always touches its own body at the hinge."""
+        self._check_time()
         family = name.split(":")[0]
         hits: set[str] = set()
         for mine in self._placed.get(name, []):
@@ -237,6 +252,7 @@ class CollisionWorld:
 
         Any arm configuration putting the gripper there has these contacts too, so a grasp or placement
         that fails this check is rejected before IK, whatever the base and arm."""
+        self._check_time()
         frame = gripper.to_transformation_matrix()
         shapes = [
             (link, piece, obj, frame @ piece.local_pose.to_transformation_matrix()) for link, piece, obj in self._hand

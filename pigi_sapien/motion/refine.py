@@ -11,12 +11,14 @@ cause, e.g. `pick(tomato1, fridge1:space1): collision with fridge1:door1`.
 
 import logging
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import sapien
 
 from pigi_sapien.domain.problem import Problem
 from pigi_sapien.domain.terms import Action, Skeleton, is_free
+from pigi_sapien.motion.collision_world import OutOfTime
 from pigi_sapien.motion.context import Context
 from pigi_sapien.motion.pick import bind_pick
 from pigi_sapien.motion.place import bind_place
@@ -58,6 +60,9 @@ class RefineFailure:
         return f"{action.name}({', '.join(action.objects)}): {self.reason}"
 
 
+NOTHING_BOUND = "nothing to bind"
+
+
 class _OutOfBudget(Exception):
     pass
 
@@ -80,19 +85,23 @@ def _bind(ctx: Context, problem: Problem, action: Action) -> Binding | Failure:
 
 
 def sample_plan(
-    ctx: Context, problem: Problem, skeleton: Skeleton, budget: Budget = Budget()
+    ctx: Context, problem: Problem, skeleton: Skeleton, budget: Budget = Budget(), deadline: float | None = None
 ) -> BoundPlan | RefineFailure:
-    """Bind the skeleton; the context's scene ends in the plan's final state on success, restored on failure."""
+    """Bind the skeleton; the context's scene ends in the plan's final state on success, restored on failure.
+
+    `deadline` (a `time.perf_counter()` time, e.g. the planner's overall timeout) stops refinement there
+    even in the middle of a binder, as does `budget.seconds`."""
     start = time.perf_counter()
+    stop_at = start + budget.seconds if deadline is None else min(start + budget.seconds, deadline)
     first_samples = ctx.samples
     manipulations = [i for i, a in enumerate(skeleton.actions) if a.name != "move"]
     bindings: list[Binding] = []
-    deepest: tuple[int, Failure] = (manipulations[0] if manipulations else 0, Failure("nothing to bind"))
+    deepest: tuple[int, Failure] = (manipulations[0] if manipulations else 0, Failure(NOTHING_BOUND))
     initial = ctx.snapshot()
     bound_count = 0
 
     def check_budget() -> None:
-        if time.perf_counter() - start > budget.seconds or ctx.samples - first_samples > budget.samples:
+        if time.perf_counter() > stop_at or ctx.samples - first_samples > budget.samples:
             raise _OutOfBudget
 
     def culprit(blockers: frozenset[str]) -> int:
@@ -129,16 +138,37 @@ def sample_plan(
                 return target
         return k - 1
 
+    ctx.world.deadline = stop_at
     try:
         found = search(0) is None
-    except _OutOfBudget:
+    except (_OutOfBudget, OutOfTime):
         found = False
-        deepest = (deepest[0], Failure(f"budget exhausted ({deepest[1].reason})", deepest[1].counts))
+        timed_out = deadline is not None and time.perf_counter() >= deadline and deadline < start + budget.seconds
+        why = "stopped at the planning timeout" if timed_out else "budget exhausted"
+        started = deepest[1].reason != NOTHING_BOUND
+        reason = f"{why} ({deepest[1].reason})" if started else why
+        deepest = (deepest[0], Failure(reason, deepest[1].counts))
+    finally:
+        ctx.world.deadline = None
     seconds = time.perf_counter() - start
     if not found:
         ctx.restore(initial)
         return RefineFailure(skeleton, deepest[0], deepest[1].reason, seconds, deepest[1].counts, bound_count)
     return _bound(skeleton, manipulations, bindings)
+
+
+def refiner(
+    ctx: Context, problem: Problem, budget: Budget
+) -> Callable[[Skeleton, float], tuple[BoundPlan | None, str]]:
+    """SAMPLE-PLAN as BATCH-SORTED-TAMP's refine step: (skeleton, seconds left) -> (plan or None, reason).
+
+    The seconds left before the planner's overall timeout cap this refinement too, so a run ends there."""
+
+    def refine(skeleton: Skeleton, seconds_left: float) -> tuple[BoundPlan | None, str]:
+        bound = sample_plan(ctx, problem, skeleton, budget, deadline=time.perf_counter() + seconds_left)
+        return (bound, "") if isinstance(bound, BoundPlan) else (None, str(bound))
+
+    return refine
 
 
 def bound_name(symbol: str) -> str:

@@ -47,7 +47,8 @@ class TampResult(Generic[Plan]):
         return sum(not a.feasible for a in self.attempts)
 
 
-RefineFn = Callable[[Skeleton], tuple[Plan | None, str]]  # (bound plan or None, failure reason)
+# refine(skeleton, seconds left before the overall timeout) -> (bound plan or None, failure reason)
+RefineFn = Callable[[Skeleton, float], tuple[Plan | None, str]]
 
 
 def batch_sorted_tamp(
@@ -61,14 +62,18 @@ def batch_sorted_tamp(
 ) -> TampResult[Plan]:
     """Plan until a skeleton binds, the skeletons run out (up to `max_length`), or `timeout` seconds pass.
 
-    The timeout is checked before each refinement, so the last refinement may run past it (as in the paper).
+    The timeout is checked before each refinement, and each refinement is told the seconds left so that
+    it stops there too: the whole run ends close to `timeout`.
     """
     start = time.perf_counter()
     search = ForbidSearch(problem, max_length=max_length)
     result: TampResult[Plan] = TampResult(None)
 
+    def seconds_left() -> float:
+        return timeout - (time.perf_counter() - start)
+
     def out_of_time() -> bool:
-        return time.perf_counter() - start > timeout
+        return seconds_left() <= 0
 
     while not out_of_time():
         t0 = time.perf_counter()
@@ -87,7 +92,7 @@ def batch_sorted_tamp(
                 break
             skeleton = batch[index]
             t0 = time.perf_counter()
-            plan, reason = refine(skeleton)
+            plan, reason = refine(skeleton, seconds_left())
             seconds = time.perf_counter() - t0
             result.refine_seconds += seconds
             result.attempts.append(Attempt(skeleton, scores[index], plan is not None, seconds, reason))

@@ -4,10 +4,9 @@ import logging
 from dataclasses import dataclass, field
 
 from pigi_sapien.config.task import TaskConfig
-from pigi_sapien.errors import PigiError, SceneError
 from pigi_sapien.world.builder import BuiltScene, build_scene
 from pigi_sapien.world.physics import settle
-from pigi_sapien.world.sampler import sample_spec
+from pigi_sapien.world.sampler import layout_spec
 from pigi_sapien.world.spec import SceneSpec
 
 log = logging.getLogger(__name__)
@@ -21,19 +20,16 @@ class Realised:
 
 
 def realise(config: TaskConfig, seed: int) -> Realised:
-    """The first attempt for this seed whose scene settles; same seed, same result."""
+    """The first attempt for this seed whose layout is valid and whose scene settles; same seed, same result."""
     rejections: list[str] = []
-    for attempt in range(config.scene.max_attempts):
-        try:
-            spec = sample_spec(config, seed, attempt)
-        except SceneError as exc:
-            rejections.append(f"attempt {attempt}: layout: {exc}")
-            continue
+    attempt = 0
+    while True:
+        spec = layout_spec(config, seed, attempt, rejections)  # PigiError once the attempts run out
         built = build_scene(spec)
         report = settle(built, config.scene.settle_seconds)
         if report.ok:
             spec.meta["rejections"] = len(rejections)
             return Realised(spec, built, rejections)
-        rejections.append(f"attempt {attempt}: physics: {report.reason}")
-        log.debug("seed %d attempt %d rejected: %s", seed, attempt, report.reason)
-    raise PigiError(f"seed {seed}: no valid scene in {config.scene.max_attempts} attempts; last: {rejections[-1]}")
+        rejections.append(f"attempt {spec.attempt}: physics: {report.reason}")
+        log.debug("seed %d attempt %d rejected: %s", seed, spec.attempt, report.reason)
+        attempt = spec.attempt + 1

@@ -13,7 +13,7 @@ import numpy as np
 from pigi_sapien.assets.catalog import CatalogEntry, entry_geometry, find_entry, resolve_root, select
 from pigi_sapien.assets.geometry import ModelGeometry
 from pigi_sapien.config.task import ModelPool, TaskConfig
-from pigi_sapien.errors import SceneError
+from pigi_sapien.errors import PigiError, SceneError
 from pigi_sapien.robot.fetch import TUCKED_ARM
 from pigi_sapien.world.spec import CameraSpec, GoalSpec, ModelRef, ObjectSpec, Pose, RobotSpec, SceneSpec
 
@@ -155,8 +155,9 @@ class _Sampler:
                 floor = next(s for s in g.surfaces if s.space == space.name)
                 height = space.box.size[2]
                 floor_lo, floor_hi = _front_part(np.array(floor.lo), np.array(floor.hi), g.front, FRIDGE_REACH)
-                for _ in range(int(self.rng.integers(scene.foods_per_fridge[0], scene.foods_per_fridge[1] + 1))):
-                    self.place_food(
+                wanted = int(self.rng.integers(scene.foods_per_fridge[0], scene.foods_per_fridge[1] + 1))
+                for placed in range(wanted):
+                    if not self.place_food(
                         foods,
                         f"{fname}:{space.name}",
                         floor_lo,
@@ -165,16 +166,21 @@ class _Sampler:
                         (np.array(pose.p[:2]), yaw),
                         height - 0.015,
                         facing=yaw + math.atan2(g.front[1], g.front[0]),
-                    )
+                    ):
+                        # Food that does not fit is never dropped silently: this attempt is resampled.
+                        raise SceneError(
+                            f"{fname}:{space.name} ({entry.key}) fits only {placed} of the {wanted} foods "
+                            "asked (scene.foods_per_fridge)"
+                        )
                 if scene.foods_per_fridge[1] > 0:
                     break  # one compartment per fridge holds food; others stay free destinations
         for tname, tlo, thi, tz, blocked in table_tops:
             # Food on a table goes in front of (or beside) its fridge: the free part of the top.
             n = int(self.rng.integers(scene.foods_per_table[0], scene.foods_per_table[1] + 1))
-            for _ in range(n):
-                for lo, hi in _free_rects(tlo, thi, blocked):
-                    if self.place_food(foods, tname, lo, hi, tz, (np.zeros(2), 0.0), 1.0):
-                        break
+            for placed in range(n):
+                free = _free_rects(tlo, thi, blocked)
+                if not any(self.place_food(foods, tname, lo, hi, tz, (np.zeros(2), 0.0), 1.0) for lo, hi in free):
+                    raise SceneError(f"{tname} fits only {placed} of the {n} foods asked (scene.foods_per_table)")
         goal = self.goal()
         return SceneSpec(cfg.task, 0, tuple(self.objects), self.robot(table_tops), goal, self.camera(table_tops))
 
@@ -255,3 +261,18 @@ def sample_spec(config: TaskConfig, seed: int, attempt: int = 0) -> SceneSpec:
     """One candidate spec; raises SceneError when this attempt cannot satisfy the task's layout."""
     spec = _Sampler(config, seed, attempt).sample()
     return SceneSpec(spec.task, seed, spec.objects, spec.robot, spec.goal, spec.camera, attempt)
+
+
+def layout_spec(
+    config: TaskConfig, seed: int, first_attempt: int = 0, rejections: list[str] | None = None
+) -> SceneSpec:
+    """The first attempt (from `first_attempt`) whose layout is valid, without physics; `realise` adds the
+    physics check. Raises PigiError, naming the last reason, when `scene.max_attempts` run out."""
+    rejections = [] if rejections is None else rejections
+    for attempt in range(first_attempt, config.scene.max_attempts):
+        try:
+            return sample_spec(config, seed, attempt)
+        except SceneError as exc:
+            rejections.append(f"attempt {attempt}: layout: {exc}")
+    last = rejections[-1] if rejections else "none left"
+    raise PigiError(f"seed {seed}: no valid scene in {config.scene.max_attempts} attempts; last: {last}")

@@ -5,13 +5,16 @@ from pathlib import Path
 from pigi_sapien.assets.catalog import load_catalog
 from pigi_sapien.assets.generate import generate_all
 from pigi_sapien.paths import PARTNET_ASSETS_DIR
+from pigi_sapien.storage.guard import MARKER, read_marker
 
 
 def test_generator_reproduces_committed_assets(tmp_path: Path) -> None:
     generate_all(tmp_path)
     committed = sorted(p.relative_to(PARTNET_ASSETS_DIR) for p in PARTNET_ASSETS_DIR.rglob("*") if p.is_file())
     fresh = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*") if p.is_file())
-    assert committed == fresh
+    assert committed == sorted([*fresh, Path(MARKER)])  # the marker says pigi wrote the root
+    committed.remove(Path(MARKER))
+    assert read_marker(PARTNET_ASSETS_DIR)["files"] == [str(p) for p in fresh]  # type: ignore[index]
     _, mismatch, errors = filecmp.cmpfiles(PARTNET_ASSETS_DIR, tmp_path, [str(p) for p in committed], shallow=False)
     assert not mismatch and not errors
 

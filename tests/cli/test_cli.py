@@ -6,6 +6,7 @@ from pathlib import Path
 import pytest
 
 from pigi_sapien.cli.main import main
+from pigi_sapien.storage import MARKER
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -41,6 +42,7 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, yaml_text: str, messag
     out = tmp_path / "out"
     out.mkdir()
     (out / "keep.txt").write_text("earlier results")
+    (out / MARKER).write_text(json.dumps({"pigi_output": 1, "command": "render", "files": ["keep.txt"]}))
     result = _pigi("render", str(task), "--out", str(out))
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()

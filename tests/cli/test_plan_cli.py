@@ -64,11 +64,20 @@ def test_oracle_refines_only_the_known_feasible_skeleton(solved: Path, tmp_path:
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--planner", "pigi9"], "unknown planner"),
+        (["--planner", "pigi9"], "invalid choice"),
         (["--planner", "oracle"], "needs --oracle"),
-        (["-k", "0"], "-k must be at least 1"),
+        (["-k", "0"], "argument -k: must be at least 1"),
     ],
 )
 def test_bad_plan_arguments_exit_2(tmp_path: Path, args: list[str], message: str) -> None:
     result = _pigi("plan", "tasks/one_fridge_table_pick.yaml", *args, "--out", str(tmp_path / "o"))
     assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr
+
+
+def test_timeout_is_honoured(tmp_path: Path) -> None:
+    """two_fridge_in seed 0 takes Baseline about 30 s; with --timeout 2 the run stops within a second of it."""
+    out = tmp_path / "short"
+    result = _pigi("plan", "tasks/two_fridge_in.yaml", "--seed", "0", "--timeout", "2", "--no-gif", "--out", str(out))
+    plan = json.loads((out / "plan.json").read_text())
+    assert result.returncode == 1 and plan["status"] == "timeout"
+    assert plan["seconds"]["total"] < 3.0  # the per-skeleton cap is 40 s: the timeout cut refinement short

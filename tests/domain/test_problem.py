@@ -6,7 +6,7 @@ from pigi_sapien.config.task import load_task
 from pigi_sapien.domain.extract import problem_from_spec
 from pigi_sapien.domain.kitchen import check_goal
 from pigi_sapien.domain.problem import DomainError, Problem
-from pigi_sapien.world.sampler import sample_spec
+from pigi_sapien.world.sampler import layout_spec
 from tests.domain.builders import L, one_door_problem
 
 
@@ -28,7 +28,7 @@ def test_goal_of_the_wrong_kind_is_a_clear_error() -> None:
 
 
 def test_extraction_from_a_scene_spec(task_path: Path) -> None:
-    spec = sample_spec(load_task(task_path), 1)
+    spec = layout_spec(load_task(task_path), 1)
     problem = problem_from_spec(spec)
     names = {o.name for o in problem.objects}
     assert spec.goal.object in names

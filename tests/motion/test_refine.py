@@ -113,3 +113,22 @@ def test_refinement_is_deterministic_for_a_seed() -> None:
     assert bound[0].values == bound[1].values
     assert [s.kind for s in bound[0].segments] == [s.kind for s in bound[1].segments]
     assert all(np.array_equal(a.path, b.path) for a, b in zip(bound[0].segments, bound[1].segments, strict=True))
+
+
+def test_a_deadline_stops_refinement_inside_a_binder_and_restores_the_scene() -> None:
+    """The planner's overall timeout reaches into refinement: checks past the deadline stop it at once."""
+    import time
+
+    realised = _realise("one_fridge_table_pick", 2)
+    problem = problem_from_spec(realised.spec)
+    ctx = Context.create(realised.built, 0)
+    with_door = ForbidSearch(problem).next_batch(2)[1]
+    before = ctx.snapshot()
+    start = time.perf_counter()
+    failed = sample_plan(ctx, problem, with_door, Budget(seconds=60), deadline=start + 0.05)
+    assert time.perf_counter() - start < 1.0
+    assert isinstance(failed, RefineFailure) and failed.reason.startswith("stopped at the planning timeout")
+    assert ctx.world.deadline is None  # later refinements are not cut short
+    assert np.allclose(ctx.q, before.q) and ctx.held is None
+    bound = sample_plan(ctx, problem, with_door, Budget(seconds=60))  # the same skeleton still binds after it
+    assert isinstance(bound, BoundPlan)

@@ -9,7 +9,7 @@ from pigi_sapien.domain.kitchen import satisfied, simulate
 from pigi_sapien.domain.problem import Problem
 from pigi_sapien.domain.terms import Action, Skeleton, is_free
 from pigi_sapien.planning.forbid_search import ForbidSearch
-from pigi_sapien.world.sampler import sample_spec
+from pigi_sapien.world.sampler import layout_spec
 from tests.domain.builders import L, one_door_problem
 
 
@@ -52,11 +52,11 @@ def test_an_open_door_can_still_be_pulled() -> None:
 
 @pytest.fixture(scope="module")
 def two_fridge_problem() -> Problem:
-    return problem_from_spec(sample_spec(load_task(Path("tasks/two_fridge_in.yaml")), 0))
+    return problem_from_spec(layout_spec(load_task(Path("tasks/two_fridge_in.yaml")), 0))
 
 
 def test_distinct_ordered_and_reaching_the_goal(task_path: Path) -> None:
-    problem = problem_from_spec(sample_spec(load_task(task_path), 2))
+    problem = problem_from_spec(layout_spec(load_task(task_path), 2))
     search = ForbidSearch(problem)
     skeletons = search.next_batch(300)
     # Loop-free plans are finite: a small holding problem can run out before 300.

@@ -17,7 +17,7 @@ from pigi_sapien.domain.pddl import to_pddl_domain, to_pddl_problem
 from pigi_sapien.domain.problem import Problem
 from pigi_sapien.domain.terms import Skeleton, is_free
 from pigi_sapien.planning.forbid_search import ForbidSearch
-from pigi_sapien.world.sampler import sample_spec
+from pigi_sapien.world.sampler import layout_spec
 from tests.domain.builders import L, one_door_problem
 
 planners = pytest.importorskip("kstar_planner.planners")
@@ -86,7 +86,7 @@ def test_same_plans_as_kstar_on_the_one_door_problem(length: int) -> None:
 
 
 def test_same_plans_as_kstar_on_a_sampled_problem() -> None:
-    problem = problem_from_spec(sample_spec(load_task(Path("tasks/one_fridge_table_pick.yaml")), 2))
+    problem = problem_from_spec(layout_spec(load_task(Path("tasks/one_fridge_table_pick.yaml")), 2))
     ours = _ours(problem, 10)
     theirs = _kstar(problem, 10, min(len(p) for p in ours))
     assert len(ours) > 40

@@ -16,7 +16,7 @@ def test_baseline_refines_in_ascending_length_until_one_binds() -> None:
     problem = one_door_problem()
     seen: list[Skeleton] = []
 
-    def refine(s: Skeleton) -> tuple[str | None, str]:
+    def refine(s: Skeleton, seconds_left: float) -> tuple[str | None, str]:
         seen.append(s)
         return ("bound", "") if _door_then_pick(s) else (None, "collision with fridge1:door1")
 
@@ -32,7 +32,7 @@ def test_oracle_refines_only_the_feasible_skeleton() -> None:
     target = next(s for s in ForbidSearch(problem).next_batch(20) if _door_then_pick(s))
     seen: list[Skeleton] = []
 
-    def refine(s: Skeleton) -> tuple[str | None, str]:
+    def refine(s: Skeleton, seconds_left: float) -> tuple[str | None, str]:
         seen.append(s)
         return "bound", ""
 
@@ -42,7 +42,8 @@ def test_oracle_refines_only_the_feasible_skeleton() -> None:
 
 def test_exhausted_and_timeout() -> None:
     problem = one_door_problem()
-    result = batch_sorted_tamp(problem, BaselineScorer(), lambda s: (None, "no IK"), k=5, timeout=10, max_length=6)
+    never = lambda s, left: (None, "no IK")  # noqa: E731
+    result = batch_sorted_tamp(problem, BaselineScorer(), never, k=5, timeout=10, max_length=6)
     assert result.status == "exhausted" and len(result.attempts) == 2  # the only two skeletons up to 6
-    slow = batch_sorted_tamp(problem, BaselineScorer(), lambda s: (None, "no IK"), k=5, timeout=0.0)
+    slow = batch_sorted_tamp(problem, BaselineScorer(), lambda s, left: (None, "no IK"), k=5, timeout=0.0)
     assert slow.status == "timeout" and slow.plan is None

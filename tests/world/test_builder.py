@@ -7,7 +7,7 @@ from pigi_sapien.config.task import load_task
 from pigi_sapien.world.builder import build_scene
 from pigi_sapien.world.physics import settle
 from pigi_sapien.world.realise import realise
-from pigi_sapien.world.sampler import sample_spec
+from pigi_sapien.world.sampler import layout_spec
 from pigi_sapien.world.spec import ModelRef, ObjectSpec, Pose
 
 
@@ -37,7 +37,7 @@ def test_food_inside_a_real_fridge_settles(shared_partnet: Path, tmp_path: Path)
 
 def test_physics_rejects_interpenetration() -> None:
     config = load_task(Path("tasks/one_fridge_table_pick.yaml"))
-    spec = sample_spec(config, 0)
+    spec = layout_spec(config, 0)
     food = next(o for o in spec.objects if o.kind == "food")
     table = next(o for o in spec.objects if o.kind == "table")
     # A second copy of the food sunk halfway into the table top.
@@ -49,7 +49,7 @@ def test_physics_rejects_interpenetration() -> None:
 
 def test_physics_rejects_a_falling_object() -> None:
     config = load_task(Path("tasks/one_fridge_table_pick.yaml"))
-    spec = sample_spec(config, 0)
+    spec = layout_spec(config, 0)
     food = next(o for o in spec.objects if o.kind == "food")
     floating = ObjectSpec("floating1", "food", food.model, Pose((5.0, 5.0, 0.6)))
     bad = type(spec)(spec.task, spec.seed, (*spec.objects, floating), spec.robot, spec.goal, spec.camera)
@@ -60,7 +60,7 @@ def test_physics_rejects_a_falling_object() -> None:
 @pytest.mark.parametrize("key", ["Food/tomato", "Food/cucumber"])
 def test_food_models_build_as_dynamic_actors(key: str) -> None:
     config = load_task(Path("tasks/one_fridge_table_pick.yaml"))
-    spec = sample_spec(config, 1)
+    spec = layout_spec(config, 1)
     extra = ObjectSpec("probe1", "food", ModelRef("partnet_assets", key), Pose((9.0, 9.0, 0.001)))
     built = build_scene(type(spec)(spec.task, 1, (*spec.objects, extra), spec.robot, spec.goal, spec.camera))
     assert settle(built).ok

@@ -3,24 +3,24 @@ from pathlib import Path
 import pytest
 
 from pigi_sapien.config.task import load_task
-from pigi_sapien.errors import AssetError
-from pigi_sapien.world.sampler import sample_spec
+from pigi_sapien.errors import AssetError, PigiError, SceneError
+from pigi_sapien.world.sampler import layout_spec, sample_spec
 from pigi_sapien.world.spec import SceneSpec
 
 
 def test_same_seed_same_spec_and_json_round_trip(task_path: Path) -> None:
     config = load_task(task_path)
     for seed in range(4):
-        spec = sample_spec(config, seed)
-        assert sample_spec(config, seed) == spec
+        spec = layout_spec(config, seed)
+        assert layout_spec(config, seed) == spec
         assert SceneSpec.from_json(spec.to_json()) == spec
-    assert sample_spec(config, 0) != sample_spec(config, 1)
+    assert layout_spec(config, 0) != layout_spec(config, 1)
 
 
 def test_layout_follows_the_task(task_path: Path) -> None:
     config = load_task(task_path)
     for seed in range(6):
-        spec = sample_spec(config, seed)
+        spec = layout_spec(config, seed)
         names = {o.name for o in spec.objects}
         fridges = [o for o in spec.objects if o.kind == "fridge"]
         assert len(fridges) == len(config.scene.fridge_tables)
@@ -39,7 +39,7 @@ def test_doors_closed_about_half_the_time() -> None:
     config = load_task(Path("tasks/two_fridge_in.yaml"))
     closed = total = 0
     for seed in range(40):
-        spec = sample_spec(config, seed)
+        spec = layout_spec(config, seed)
         for fridge in (o for o in spec.objects if o.kind == "fridge"):
             for _, value in fridge.doors:
                 total += 1
@@ -60,6 +60,25 @@ def test_real_fridges_from_the_dataset(shared_partnet: Path, tmp_path: Path) -> 
         f"task: t\ngoal: {{kind: holding}}\nassets: {{fridges: {{root: '{shared_partnet}', "
         "models: [MiniFridge/10797, MiniFridge/11231]}}\n"
     )
-    spec = sample_spec(load_task(path), 3)
+    spec = layout_spec(load_task(path), 3)
     fridge = next(o for o in spec.objects if o.kind == "fridge")
     assert fridge.model.key.startswith("MiniFridge/")
+
+
+def test_food_that_does_not_fit_is_never_dropped(tmp_path: Path) -> None:
+    """Every spec holds exactly the food asked for; an attempt where it does not fit is resampled."""
+    config = load_task(Path("tasks/two_fridge_in.yaml"))
+    resampled = 0
+    for seed in range(30):
+        spec = layout_spec(config, seed)
+        resampled += spec.attempt > 0
+        for fridge in (o for o in spec.objects if o.kind == "fridge"):
+            held = [o for o in spec.objects if (o.support or "").startswith(f"{fridge.name}:")]
+            lo, hi = config.scene.foods_per_fridge
+            assert lo <= len(held) <= hi
+    path = tmp_path / "crowded.yaml"
+    path.write_text("task: t\ngoal: {kind: holding}\nscene: {foods_per_fridge: [40, 40]}\n")
+    with pytest.raises(SceneError, match=r"fits only \d+ of the 40 foods asked"):
+        sample_spec(load_task(path), 0)
+    with pytest.raises(PigiError, match="no valid scene in 20 attempts"):
+        layout_spec(load_task(path), 0)

@@ -1,0 +1,131 @@
+"""The subcommands' bodies. Each checks its input and opens its output before the work starts; the
+heavy modules (SAPIEN, the planner) are imported only then, so bad input fails in a fraction of a second."""
+
+import argparse
+from pathlib import Path
+
+from pigi_sapien.errors import PigiError
+from pigi_sapien.paths import PARTNET_ASSETS_DIR, REPO_DIR, TASKS_DIR
+from pigi_sapien.planning.registry import PlannerDefaults
+from pigi_sapien.storage import OutputFolder, check_target
+
+DEMO_TASK = TASKS_DIR / "two_fridge_in.yaml"
+DEMO_SEED = 0
+
+
+def cmd_render(args: argparse.Namespace) -> int:
+    from pigi_sapien.config.task import load_task
+
+    config = load_task(Path(args.task))
+    with OutputFolder.open(args.out, "render") as folder:
+        from pigi_sapien.cli.render import render_scene
+
+        summary = render_scene(config, args.seed, folder.staging)
+        folder.commit()
+    print(
+        f"wrote {folder.path}: scene.png, segmentation.png, {summary['crops']} crops "
+        f"({summary['visible']} visible), spec.json; goal {summary['goal']}; resampled {summary['resampled']}x"
+    )
+    return 0
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    """Render the default two_fridge_in scene, then plan it with the Baseline planner: OUT/scene, OUT/plan."""
+    from pigi_sapien.cli.plan import PlanOptions
+    from pigi_sapien.config.task import load_task
+
+    config = load_task(DEMO_TASK)
+    options = PlanOptions(timeout=args.timeout)
+    with OutputFolder.open(args.out if args.out is not None else REPO_DIR / "outputs" / "demo", "demo") as folder:
+        from pigi_sapien.cli.plan import plan_problem, report
+        from pigi_sapien.cli.render import render_scene
+
+        (folder.staging / "scene").mkdir()
+        summary = render_scene(config, args.seed, folder.staging / "scene")
+        print(f"rendered {summary['crops']} crops of {DEMO_TASK.name} seed {args.seed}; goal {summary['goal']}")
+        (folder.staging / "plan").mkdir()
+        result = plan_problem(config, args.seed, options, folder.staging / "plan")
+        folder.commit()
+    report(result, folder.path)
+    return 0 if result.plan is not None else 1
+
+
+def cmd_skeletons(args: argparse.Namespace) -> int:
+    from pigi_sapien.config.task import load_task
+    from pigi_sapien.domain.extract import problem_from_spec
+    from pigi_sapien.domain.pddl import to_pddl_domain, to_pddl_problem
+    from pigi_sapien.planning.forbid_search import ForbidSearch
+    from pigi_sapien.world.realise import realise
+
+    config = load_task(Path(args.task))
+    if args.pddl is not None:
+        check_target(args.pddl, "--pddl")  # before the scene is sampled
+    problem = problem_from_spec(realise(config, args.seed).spec)  # the same scene `pigi plan` plans
+    if args.pddl is not None:
+        with OutputFolder.open(args.pddl, "skeletons --pddl", "--pddl") as folder:
+            (folder.staging / "domain.pddl").write_text(to_pddl_domain())
+            (folder.staging / "problem.pddl").write_text(to_pddl_problem(problem))
+            folder.commit()
+    search = ForbidSearch(problem, max_length=args.max_length)
+    skeletons = search.next_batch(args.k)
+    print(f"problem {problem.name}: goal {' & '.join(str(g) for g in problem.goal)}")
+    for i, skeleton in enumerate(skeletons, 1):
+        text = skeleton.compact if args.compact else str(skeleton)
+        print(f"{i:4d}  [{len(skeleton):2d}]  {text}")
+    if len(skeletons) < args.k:
+        print(f"no more skeletons up to length {search.exhausted_up_to} (max length {args.max_length})")
+    return 0
+
+
+def cmd_plan(args: argparse.Namespace) -> int:
+    from pigi_sapien.cli.plan import PlanOptions, make_scorer
+    from pigi_sapien.config.task import load_task
+
+    defaults = PlannerDefaults()
+    options = PlanOptions(
+        args.planner,
+        args.k,
+        args.timeout,
+        args.threshold,
+        args.skeleton_seconds,
+        defaults.skeleton_samples,
+        oracle=Path(args.oracle) if args.oracle else None,
+        gif=not args.no_gif,
+    )
+    config = load_task(Path(args.task))
+    make_scorer(options)  # a bad --oracle fails here, before the scene is built
+    with OutputFolder.open(args.out, "plan") as folder:
+        from pigi_sapien.cli.plan import plan_problem, report
+
+        result = plan_problem(config, args.seed, options, folder.staging)
+        folder.commit()
+    report(result, folder.path)
+    return 0 if result.plan is not None else 1
+
+
+def cmd_prepare(args: argparse.Namespace) -> int:
+    from pigi_sapien.robot.fetch import fetch_files
+
+    files = fetch_files()
+    print(f"Fetch planning files ready: {files.planning_urdf.parent}")
+    return 0
+
+
+def cmd_assets(args: argparse.Namespace) -> int:
+    from pigi_sapien.assets.catalog import load_catalog
+
+    if args.action == "generate":
+        root = Path(args.root) if args.root is not None else PARTNET_ASSETS_DIR
+        with OutputFolder.open(root, "assets generate", "--root") as folder:
+            from pigi_sapien.assets.generate import generate_all
+
+            catalog = generate_all(folder.staging)
+            folder.commit()
+        print(f"generated {len(catalog['models'])} models into {folder.path}")  # type: ignore[arg-type]
+        return 0
+    if args.root is not None and not args.root.strip():
+        raise PigiError("--root is empty")
+    root = Path(args.root).expanduser().absolute() if args.root is not None else PARTNET_ASSETS_DIR
+    for entry in load_catalog(root):
+        print(f"{entry.key:40s} {entry.kind:8s} {entry.name:10s} {entry.split}")
+    return 0
