@@ -13,6 +13,7 @@ import trimesh
 
 from pigi_sapien.assets.kinds import DEFAULT_SIZE, SizeRule, kind_of
 from pigi_sapien.assets.partnet import PartNetModel
+from pigi_sapien.assets.resting import resting_rotation
 from pigi_sapien.errors import AssetError
 
 Vec3 = tuple[float, float, float]
@@ -95,6 +96,10 @@ class ModelGeometry:
     spaces: tuple[Space, ...]
     surfaces: tuple[Surface, ...]
     body_links: tuple[str, ...]  # links that hold spaces (hollow: decomposed into many pieces)
+    # Loose objects (food, staplers, bottles): the model-frame rotation onto a stable face of the collision
+    # hull, and the bounds of the model so rotated (`assets/resting.py`). Identity for fixed models.
+    rest: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
+    rest_bounds: Box | None = None
 
 
 def compute_scale(bounds_size: np.ndarray, rule: SizeRule) -> float:
@@ -415,14 +420,28 @@ def derive_geometry(model: PartNetModel, size: SizeRule | None = None) -> ModelG
             spaces = _spaces(body, body_links[0], doors, front, door_boxes)
         for space in spaces:
             b = space.box
+            # The floor itself, straight below the space's centre (the box keeps a margin above it), so
+            # food is put down on it rather than dropped.
+            drop = _ray_distance(body, np.array(b.center), np.array([0.0, 0.0, -1.0]))
+            floor = (
+                b.center[2] - drop
+                if drop < b.center[2] - b.lo[2] + 0.02 * (whole.bounds[1][2] - whole.bounds[0][2])
+                else b.lo[2]
+            )
             surfaces.append(
-                Surface(f"{space.name}_floor", space.link, (b.lo[0], b.lo[1]), (b.hi[0], b.hi[1]), b.lo[2], space.name)
+                Surface(
+                    f"{space.name}_floor", space.link, (b.lo[0], b.lo[1]), (b.hi[0], b.hi[1]), float(floor), space.name
+                )
             )
         surfaces += _top_surfaces(model, body_links, qclosed)
     elif kind == "table":
         surfaces = _top_surfaces(model, links, qclosed)
         body_links = links
     bounds = Box(_vec(whole.bounds[0]), _vec(whole.bounds[1]))
+    rest, rest_bounds = (1.0, 0.0, 0.0, 0.0), bounds
+    if kind in ("food", "stapler", "bottle"):
+        rest, rested = resting_rotation(model)
+        rest_bounds = Box(_vec(rested[0]), _vec(rested[1]))
     return ModelGeometry(
         category=model.category,
         kind=kind,
@@ -434,4 +453,6 @@ def derive_geometry(model: PartNetModel, size: SizeRule | None = None) -> ModelG
         spaces=tuple(_scaled(s, scale) for s in spaces),  # type: ignore[misc]
         surfaces=tuple(_scaled(s, scale) for s in surfaces),  # type: ignore[misc]
         body_links=tuple(body_links if kind == "fridge" else ()),
+        rest=rest,
+        rest_bounds=_scaled(rest_bounds, scale),  # type: ignore[arg-type]
     )

@@ -1,5 +1,6 @@
 """Physics checks: objects must settle where the spec put them, without interpenetration."""
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -9,6 +10,12 @@ from pigi_sapien.world.builder import TIMESTEP, BuiltScene
 
 PENETRATION = 0.005  # metres of initial overlap tolerated (meshes are convex approximations)
 DRIFT = 0.02  # metres an object may move while settling
+# At rest: over the last quarter second of settling no loose object moves or turns more than this. (A
+# window, not a speed: PhysX makes a near-sphere on a many-faceted hull rock in place, with brief speeds of
+# centimetres per second, while it stays within a tenth of a millimetre; a rolling cucumber travels.)
+REST_WINDOW = 0.25  # seconds
+REST_MOVE = 0.001  # metres
+REST_TURN = math.radians(3.0)
 
 
 @dataclass(frozen=True)
@@ -36,27 +43,41 @@ def initial_penetration(built: BuiltScene) -> tuple[str, str, float] | None:
 
 
 def settle(built: BuiltScene, seconds: float = 1.0) -> SettleReport:
-    """Step the scene up to `seconds` and check every dynamic object stayed put."""
+    """Step the scene for `seconds`: every loose object must stay put and end at rest (REST_*)."""
     start = {name: np.array(actor.pose.p) for name, actor in built.actors.items()}
     overlap = initial_penetration(built)
     if overlap is not None:
         a, b, depth = overlap
         return SettleReport(False, f"{a} interpenetrates {b} by {depth * 1000:.0f} mm", 0.0, 1)
     steps = round(seconds / TIMESTEP)
+    quiet_from = max(0, steps - round(REST_WINDOW / TIMESTEP))
+    window: dict[str, sapien.Pose] = {}
     drift = 0.0
     for step in range(1, steps + 1):
         built.scene.step()
-        if step % 24 == 0 or step == steps:
+        if step == quiet_from or (quiet_from == 0 and step == 1):
+            window = {n: a.pose for n, a in built.actors.items()}
+        if step % 12 == 0 or step == steps:
             moved = {n: float(np.linalg.norm(np.array(a.pose.p) - start[n])) for n, a in built.actors.items()}
             name, drift = max(moved.items(), key=lambda kv: kv[1], default=("", 0.0))
             if drift > DRIFT:
                 z = built.actors[name].pose.p[2]
                 verb = "fell" if z < start[name][2] - DRIFT else "moved"
                 return SettleReport(False, f"{name} {verb} {drift * 100:.1f} cm while settling", drift, step)
-            if step >= 48 and all(np.linalg.norm(b.linear_velocity) < 1e-3 for b in _bodies(built)):
-                return SettleReport(True, "settled", drift, step)
+            moving = _moving(built, window) if window and step > quiet_from else None
+            if moving is not None:
+                return SettleReport(False, f"{moving} after {step * TIMESTEP:.2f} s", drift, step)
     return SettleReport(True, "settled", drift, steps)
 
 
-def _bodies(built: BuiltScene) -> list[sapien.physx.PhysxRigidDynamicComponent]:
-    return [a.find_component_by_type(sapien.physx.PhysxRigidDynamicComponent) for a in built.actors.values()]
+def _moving(built: BuiltScene, since: dict[str, sapien.Pose]) -> str | None:
+    """Which loose object moved or turned more than REST_MOVE / REST_TURN since `since`, if any."""
+    for name, actor in built.actors.items():
+        body = actor.find_component_by_type(sapien.physx.PhysxRigidDynamicComponent)
+        if body.kinematic or name not in since:
+            continue
+        moved = float(np.linalg.norm(np.asarray(actor.pose.p) - since[name].p))
+        turned = 2 * math.acos(min(1.0, abs(float(np.dot(actor.pose.q, since[name].q)))))
+        if moved > REST_MOVE or turned > REST_TURN:
+            return f"{name} still moving ({moved * 1000:.1f} mm, {math.degrees(turned):.1f} deg in {REST_WINDOW:g} s)"
+    return None

@@ -23,6 +23,7 @@ Rect = tuple[np.ndarray, np.ndarray]
 # (table name, top lo xy, top hi xy, top z, footprints of the fridges on it)
 TableTop = tuple[str, np.ndarray, np.ndarray, float, list[Rect]]
 FOOD_CLEARANCE = 0.012
+DROP = 0.0005  # metres above its support that food is put down: on it, not dropped onto it
 
 
 def _rot(yaw: float) -> np.ndarray:
@@ -78,7 +79,8 @@ class _Sampler:
         its narrow side. Otherwise the yaw is uniform (the robot can walk round a table)."""
         entry = self.pick(foods)
         geometry = entry_geometry(entry)
-        size = geometry.bounds.size
+        bounds = geometry.rest_bounds or geometry.bounds  # the model turned onto a stable face (at rest)
+        size = bounds.size
         if size[2] > max_height:
             return False
         radius = float(np.hypot(size[0], size[1])) / 2
@@ -97,9 +99,9 @@ class _Sampler:
                 long_axis = 0.0 if size[0] >= size[1] else math.pi / 2  # in the food's own frame
                 flip = math.pi * float(self.rng.integers(2))
                 yaw = facing - long_axis + flip + float(self.rng.uniform(-0.4, 0.4))
-            center = np.array(geometry.bounds.center[:2])  # model origin may not be its centre
+            center = np.array(bounds.center[:2])  # model origin may not be its centre
             xy_origin = xy - _rot(yaw) @ center
-            pose = Pose.from_xyz_yaw(float(xy_origin[0]), float(xy_origin[1]), z - geometry.bounds.lo[2] + 0.002, yaw)
+            pose = Pose.resting(float(xy_origin[0]), float(xy_origin[1]), z - bounds.lo[2] + DROP, yaw, geometry.rest)
             self.objects.append(
                 ObjectSpec(self.name(entry.name), "food", self.ref(entry, self.config.assets.foods), pose, support)
             )

@@ -18,6 +18,14 @@ class Pose:
     def from_xyz_yaw(x: float, y: float, z: float, yaw: float) -> "Pose":
         return Pose((x, y, z), (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)))
 
+    @staticmethod
+    def resting(x: float, y: float, z: float, yaw: float, rest: Quat) -> "Pose":
+        """A yaw about the vertical applied after `rest` (the model-frame rotation onto a stable face)."""
+        c, sz = math.cos(yaw / 2), math.sin(yaw / 2)
+        w, a, b, d = rest
+        # Hamilton product (c, 0, 0, sz) * (w, a, b, d)
+        return Pose((x, y, z), (c * w - sz * d, c * a - sz * b, c * b + sz * a, c * d + sz * w))
+
     @property
     def yaw(self) -> float:
         w, _, _, z = self.q

@@ -75,9 +75,10 @@ def test_bad_plan_arguments_exit_2(tmp_path: Path, args: list[str], message: str
 
 
 def test_timeout_is_honoured(tmp_path: Path) -> None:
-    """two_fridge_in seed 0 takes Baseline about 30 s; with --timeout 2 the run stops within a second of it."""
+    """Binding a two_fridge_in plan takes seconds; with --timeout 0.3 the run stops within a second of it, though
+    one skeleton's refinement may take up to --skeleton-seconds (40 s)."""
     out = tmp_path / "short"
-    result = _pigi("plan", "tasks/two_fridge_in.yaml", "--seed", "0", "--timeout", "2", "--no-gif", "--out", str(out))
+    result = _pigi("plan", "tasks/two_fridge_in.yaml", "--seed", "0", "--timeout", "0.3", "--no-gif", "--out", str(out))
     plan = json.loads((out / "plan.json").read_text())
     assert result.returncode == 1 and plan["status"] == "timeout"
-    assert plan["seconds"]["total"] < 3.0  # the per-skeleton cap is 40 s: the timeout cut refinement short
+    assert plan["seconds"]["total"] < 1.3

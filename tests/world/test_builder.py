@@ -3,7 +3,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from pigi_sapien.assets.catalog import entry_geometry, find_entry
 from pigi_sapien.config.task import load_task
+from pigi_sapien.paths import PARTNET_ASSETS_DIR
 from pigi_sapien.world.builder import build_scene
 from pigi_sapien.world.physics import settle
 from pigi_sapien.world.realise import realise
@@ -61,6 +63,12 @@ def test_physics_rejects_a_falling_object() -> None:
 def test_food_models_build_as_dynamic_actors(key: str) -> None:
     config = load_task(Path("tasks/one_fridge_table_pick.yaml"))
     spec = layout_spec(config, 1)
-    extra = ObjectSpec("probe1", "food", ModelRef("partnet_assets", key), Pose((9.0, 9.0, 0.001)))
+    geometry = entry_geometry(find_entry(PARTNET_ASSETS_DIR, key))
+    assert geometry.rest_bounds is not None
+    resting = Pose.resting(9.0, 9.0, 0.001 - geometry.rest_bounds.lo[2], 0.3, geometry.rest)
+    extra = ObjectSpec("probe1", "food", ModelRef("partnet_assets", key), resting)
     built = build_scene(type(spec)(spec.task, 1, (*spec.objects, extra), spec.robot, spec.goal, spec.camera))
-    assert settle(built).ok
+    assert settle(built).ok  # placed on its stable face, it comes to rest
+    tipped = ObjectSpec("probe1", "food", ModelRef("partnet_assets", key), Pose((9.0, 9.0, 0.03), (0.92, 0.39, 0, 0)))
+    built = build_scene(type(spec)(spec.task, 1, (*spec.objects, tipped), spec.robot, spec.goal, spec.camera))
+    assert not settle(built).ok  # dropped tilted, it is still rolling or tipping at the end
