@@ -204,7 +204,12 @@ def bind_pull(ctx: Context, fridge: str, door_name: str, samples: int = 10) -> B
             [
                 Segment("move", move),
                 Segment("approach", approach),
-                Segment("pull", arc, door=(fridge, door.door.joint, start, goal)),
+                Segment(
+                    "pull",
+                    arc,
+                    door=(fridge, door.door.joint, start, goal),
+                    door_angles=np.linspace(start, goal, len(arc)),  # the angle each arc IK solved at
+                ),
                 Segment("retreat", retreat),
             ],
             changed=frozenset({door.name}),

@@ -14,6 +14,7 @@ class Segment:
     path: np.ndarray  # (n, dof) configurations, mplib joint order
     held: str | None = None  # food carried along this segment
     door: tuple[str, str, float, float] | None = None  # (fridge, joint, from angle, to angle) for pulls
+    door_angles: np.ndarray | None = None  # for pulls: the door's angle at each configuration of `path`
 
 
 @dataclass

@@ -1,11 +1,12 @@
-"""A bound plan's motions as one time-stamped trajectory: toppra per segment, ruckig joins between them."""
+"""A bound plan's motions as one time-stamped trajectory: each segment timed exactly along its checked path
+(`timing.parameterise`), segments meeting at rest where one ends and the next begins."""
 
 from dataclasses import dataclass
 
 import numpy as np
 
 from pigi_sapien.motion.refine import BoundPlan
-from pigi_sapien.motion.timing import join, parameterise
+from pigi_sapien.motion.timing import TimedPath, parameterise
 
 
 @dataclass
@@ -16,6 +17,8 @@ class TimedSegment:
     positions: np.ndarray  # (n, dof), mplib joint order
     held: str | None
     door: tuple[str, str, float, float] | None
+    door_angles: np.ndarray | None = None  # the pulled door's angle at each sample (pull segments)
+    timed: TimedPath | None = None  # the exact pieces, for checks at any resolution
 
 
 def time_plan(plan: BoundPlan) -> list[TimedSegment]:
@@ -23,12 +26,16 @@ def time_plan(plan: BoundPlan) -> list[TimedSegment]:
     clock = 0.0
     previous_end: np.ndarray | None = None
     for segment in plan.segments:
-        if previous_end is not None and np.max(np.abs(previous_end - segment.path[0])) > 1e-9:
-            bridge = join(previous_end, segment.path[0])
-            out.append(TimedSegment("join", clock, bridge.times, bridge.positions, segment.held, None))
-            clock += bridge.duration
+        if previous_end is not None and np.max(np.abs(previous_end - segment.path[0])) > 1e-6:
+            # Every motion executed must have been checked: a gap between segments is a binding bug.
+            raise RuntimeError(f"{segment.kind} segment does not start where the previous one ended")
         timed = parameterise(segment.path)
-        out.append(TimedSegment(segment.kind, clock, timed.times, timed.positions, segment.held, segment.door))
+        angles = None
+        if segment.door_angles is not None:
+            angles = np.interp(timed.waypoint, np.arange(len(segment.door_angles)), segment.door_angles)
+        out.append(
+            TimedSegment(segment.kind, clock, timed.times, timed.positions, segment.held, segment.door, angles, timed)
+        )
         clock += timed.duration
         previous_end = segment.path[-1]
     return out
@@ -46,6 +53,7 @@ def to_json(segments: list[TimedSegment], joint_names: list[str]) -> dict[str, o
                 "door": list(s.door) if s.door else None,
                 "times": [round(float(t), 4) for t in s.times],
                 "positions": [[round(float(v), 5) for v in q] for q in s.positions],
+                **({"door_angles": [round(float(a), 5) for a in s.door_angles]} if s.door_angles is not None else {}),
             }
             for s in segments
         ],

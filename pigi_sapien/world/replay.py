@@ -32,6 +32,7 @@ def replay_frames(
         positions = np.asarray(segment["positions"], dtype=float)
         held = segment["held"]
         door = segment["door"]
+        angles = segment.get("door_angles")
         picks = np.arange(0.0, times[-1] + 1e-9, 1.0 / fps) if times[-1] > 0 else np.zeros(1)
         for t in picks:
             i = int(np.searchsorted(times, t).clip(0, len(times) - 1))
@@ -40,7 +41,9 @@ def replay_frames(
                 fridge, joint, a0, a1 = door
                 art = built.articulations[str(fridge)]
                 q = art.get_qpos()
-                q[[j.name for j in art.active_joints].index(str(joint))] = a0 + (a1 - a0) * (i / max(1, len(times) - 1))
+                # The angle the pull's own samples give (older files: linear in time between its ends).
+                angle = float(angles[i]) if isinstance(angles, list) else a0 + (a1 - a0) * (i / max(1, len(times) - 1))
+                q[[j.name for j in art.active_joints].index(str(joint))] = angle
                 art.set_qpos(q)
             holding = str(held) if held else None
             if holding is not None:

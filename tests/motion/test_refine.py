@@ -48,7 +48,7 @@ def test_closed_door_skeleton_fails_and_the_door_skeleton_binds() -> None:
     starts = [s.start for s in timed]
     assert starts == sorted(starts) and timed[-1].start + timed[-1].times[-1] > 5.0
     assert all(np.all(np.diff(s.times) > 0) for s in timed if len(s.times) > 1)
-    kinds = [s.kind for s in timed if s.kind != "join"]
+    kinds = [s.kind for s in timed]
     assert kinds[:4] == ["move", "approach", "pull", "retreat"]
 
 
