@@ -117,7 +117,8 @@ class CollisionWorld:
         self.obstacles = Obstacles.empty()
         self.held: str | None = None
         self._held: list[tuple[_Piece, fcl.CollisionObject, np.ndarray]] = []  # piece, object, pose in gripper
-        self._hand = self._hand_model(self.from_sapien(built.robot.get_qpos()))
+        self._q0 = self.from_sapien(built.robot.get_qpos())
+        self._hands: dict[int, list[tuple[str, _Piece, fcl.CollisionObject]]] = {}  # by finger opening, 0.1 mm
         self._body = np.array([link in BODY_LINKS for link in self.robot.links])
         self.sync()
 
@@ -247,15 +248,28 @@ class CollisionWorld:
                 out.append((link, piece, fcl.CollisionObject(piece.geometry, np.zeros(3), np.array([1.0, 0, 0, 0]))))
         return out
 
-    def hand_collisions(self, gripper: sapien.Pose, ignore: tuple[str, ...] = (), held: bool = True) -> list[Collision]:
-        """Contacts of the hand alone (and, with `held`, the food it holds) were the gripper at `gripper`.
+    def _hand_at(self, fingers: float) -> list[tuple[str, _Piece, fcl.CollisionObject]]:
+        key = round(fingers * 1e4)
+        if key not in self._hands:
+            q = self._q0.copy()
+            for name in ("l_gripper_finger_joint", "r_gripper_finger_joint"):
+                q[self.index(name)] = key / 1e4
+            self._hands[key] = self._hand_model(q)
+        return self._hands[key]
+
+    def hand_collisions(
+        self, gripper: sapien.Pose, ignore: tuple[str, ...] = (), held: bool = True, fingers: float = 0.0
+    ) -> list[Collision]:
+        """Contacts of the hand alone, its fingers at joint value `fingers` (and, with `held`, the food it
+        holds) were the gripper at `gripper`.
 
         Any arm configuration putting the gripper there has these contacts too, so a grasp or placement
         that fails this check is rejected before IK, whatever the base and arm."""
         self._check_time()
         frame = gripper.to_transformation_matrix()
         shapes = [
-            (link, piece, obj, frame @ piece.local_pose.to_transformation_matrix()) for link, piece, obj in self._hand
+            (link, piece, obj, frame @ piece.local_pose.to_transformation_matrix())
+            for link, piece, obj in self._hand_at(fingers)
         ]
         if held and self.held is not None:
             shapes += [(f"held:{self.held}", piece, obj, frame @ in_gripper) for piece, obj, in_gripper in self._held]

@@ -9,6 +9,7 @@ import sapien
 
 from pigi_sapien.motion.collision_world import Collision, CollisionWorld
 from pigi_sapien.motion.context import Context, Held
+from pigi_sapien.motion.fingers import closing_width, finger_joint, hull_surface, open_for, with_fingers
 from pigi_sapien.motion.grasps import fits, offset, side_grasps, top_grasps
 from pigi_sapien.motion.kinematics import IKResult, solve_ik
 from pigi_sapien.motion.paths import plan_path, straight_path
@@ -23,10 +24,11 @@ APPROACH_CHECKS = (0.0, 0.04, 0.08)  # distances back from the grasp where the h
 
 @dataclass
 class GraspPlan:
-    base_q: np.ndarray  # configuration after the move (mplib order), arm at pre-grasp
-    grasp_q: np.ndarray  # arm at the grasp
+    base_q: np.ndarray  # configuration after the move (mplib order), arm at pre-grasp, fingers open
+    grasp_q: np.ndarray  # arm at the grasp, fingers open
     grasp_world: sapien.Pose
     grasp_in_object: sapien.Pose
+    closed: float  # finger joint value touching the food
 
 
 def _long_axis_yaw(points: np.ndarray, approach: float, max_turn: float = 1.0) -> float | None:
@@ -41,14 +43,15 @@ def _long_axis_yaw(points: np.ndarray, approach: float, max_turn: float = 1.0) -
     return None
 
 
-def hand_contacts(world: CollisionWorld, grasp: sapien.Pose, food: str) -> list[Collision]:
-    """What the hand alone hits at the grasp and along its approach (touching the food is allowed there),
-    or at the pre-grasp (where it is not). Checked before IK: no arm configuration avoids these."""
-    for distance in APPROACH_CHECKS:
-        hits = world.hand_collisions(offset(grasp, distance), ignore=(food,), held=False)
+def hand_contacts(world: CollisionWorld, grasp: sapien.Pose, opening: float) -> list[Collision]:
+    """What the open hand alone hits at the grasp, along its approach and at the pre-grasp: the food
+    too, since open fingers straddle it and the palm stops short of it. Checked before IK: no arm
+    configuration avoids these."""
+    for distance in (*APPROACH_CHECKS, PREGRASP):
+        hits = world.hand_collisions(offset(grasp, distance), held=False, fingers=opening)
         if hits:
             return hits
-    return world.hand_collisions(offset(grasp, PREGRASP), held=False)
+    return []
 
 
 def plan_grasp(
@@ -78,6 +81,7 @@ def plan_grasp(
         long_axis = _long_axis_yaw(points, 0.0, max_turn=math.pi) or 0.0
         approaches += [long_axis, long_axis + math.pi]
     food_pose = built.actors[food].pose
+    surface = hull_surface(points)
     failures: list[IKResult] = []
     robot_independent = ":" in region  # table approaches depend on where the robot stands
     for i in range(samples):
@@ -89,16 +93,21 @@ def plan_grasp(
             grasps += side_grasps(centre, extents, long_yaw, rng, n=1)
         if ":" not in region:
             grasps += top_grasps(centre, extents, float(hi[2]), rng, n=1, long_yaw=approaches[1])
-        graspable = [g for g in grasps if fits(points, g)]
-        if not graspable:
-            failures.append(IKResult(None, "too wide"))
+        graspable = []
+        for g in grasps:
+            width = closing_width(surface, g) if fits(points, g) else None
+            opening = open_for(width[1]) if width is not None else None
+            if width is None or opening is None:
+                failures.append(IKResult(None, "too wide" if width is not None else "fingers miss the food"))
+            else:
+                graspable.append((width[0], width[1], opening))
         free = []
-        for grasp in graspable:
-            blocked = hand_contacts(world, grasp, food)
+        for grasp, closed, opening in graspable:
+            blocked = hand_contacts(world, grasp, opening)
             if blocked:
                 failures.append(IKResult(None, "collision", blocked))
             else:
-                free.append(grasp)
+                free.append((grasp, closed, opening))
         if not free:
             continue
         seed = free_seed(world, q, centre, approach, rng)
@@ -106,8 +115,9 @@ def plan_grasp(
             failures.append(seed)
             continue
         robot_independent = False
-        for grasp in free:
-            at_grasp = solve_ik(world, grasp, seed, rng, tries=4, ignore=(food,))
+        for grasp, closed, opening in free:
+            # The fingers are open (and checked so) in every configuration up to the grasp.
+            at_grasp = solve_ik(world, grasp, with_fingers(world.joint_names, seed, opening), rng, tries=4)
             if at_grasp.q is None:
                 failures.append(at_grasp)
                 continue
@@ -115,7 +125,7 @@ def plan_grasp(
             if pre.q is None:
                 failures.append(pre)
                 continue
-            return GraspPlan(pre.q, at_grasp.q, grasp, food_pose.inv() * grasp)
+            return GraspPlan(pre.q, at_grasp.q, grasp, food_pose.inv() * grasp, closed)
     return Failure.summarise(failures, blockers={food} if robot_independent else None)
 
 
@@ -157,16 +167,25 @@ def bind_pick(ctx: Context, food: str, region: str, attempts: int = 3) -> Bindin
                 return plan  # more samples come from the same blocked set
             last = plan
             continue
-        move = plan_path(ctx.world, ctx.q, plan.base_q, ctx.rng)
-        if move is None:
+        opening = finger_joint(ctx.world.joint_names, plan.base_q)
+        # Open the hand where the robot stands, then move with it open (the move keeps the fingers as they are).
+        unfold, hits = straight_path(ctx.world, ctx.q, with_fingers(ctx.world.joint_names, ctx.q, opening))
+        move = plan_path(ctx.world, unfold[-1], plan.base_q, ctx.rng) if unfold is not None else None
+        if unfold is None or move is None:
             causes["no motion plan"] = causes.get("no motion plan", 0) + 1
             continue
-        approach, hits = straight_path(ctx.world, plan.base_q, plan.grasp_q, ignore=(food,))
+        approach, hits = straight_path(ctx.world, plan.base_q, plan.grasp_q)
         if approach is None:
             causes[f"collision with {hits[0].obstacle}"] = causes.get(f"collision with {hits[0].obstacle}", 0) + 1
             continue
+        # Close until the pads touch the food (they stop at its hull: contact with it is expected).
+        holding_q = with_fingers(ctx.world.joint_names, plan.grasp_q, plan.closed)
+        close, hits = straight_path(ctx.world, plan.grasp_q, holding_q, ignore=(food,))
+        if close is None:
+            causes[f"collision with {hits[0].obstacle}"] = causes.get(f"collision with {hits[0].obstacle}", 0) + 1
+            continue
         ctx.world.attach(food, plan.grasp_in_object)
-        out = _lift_and_retreat(ctx, plan.grasp_world, plan.grasp_q, food)
+        out = _lift_and_retreat(ctx, plan.grasp_world, holding_q, food)
         if out is None:
             ctx.world.detach()
             causes["no lift or retreat"] = causes.get("no lift or retreat", 0) + 1
@@ -180,8 +199,10 @@ def bind_pick(ctx: Context, food: str, region: str, attempts: int = 3) -> Bindin
         return Binding(
             {"q": [float(v) for v in plan.base_q], "g": _pose_list(plan.grasp_in_object)},
             [
+                Segment("open", unfold),
                 Segment("move", move),
                 Segment("approach", approach),
+                Segment("close", close),
                 Segment("lift", lift_path, held=food),
                 Segment("retreat", retreat, held=food),
             ],

@@ -6,8 +6,10 @@ import math
 import numpy as np
 import sapien
 
+from pigi_sapien.motion import fingers
 from pigi_sapien.motion.collision_world import Collision
 from pigi_sapien.motion.context import Context
+from pigi_sapien.motion.fingers import finger_joint, with_fingers
 from pigi_sapien.motion.grasps import offset
 from pigi_sapien.motion.kinematics import IKResult, solve_ik
 from pigi_sapien.motion.paths import plan_path, straight_path
@@ -22,6 +24,11 @@ SETTLE_SECONDS = 0.5
 SETTLE_DRIFT = 0.015  # metres
 CLEARANCE = 0.004  # metres between the food's bottom and the surface when released
 ARM = ("torso_lift_joint", *ARM_JOINTS)
+
+
+def release_opening(holding: float) -> float:
+    """Letting go: the pads back off by CLEARANCE each side (as far as the hand opens)."""
+    return min(fingers.FINGER_MAX, holding + fingers.CLEARANCE)
 
 
 def region_surface(ctx: Context, region: str) -> tuple[np.ndarray, np.ndarray, float, sapien.Pose]:
@@ -115,16 +122,18 @@ def _arm_ik(
     return result.q
 
 
-def hand_contacts(ctx: Context, gripper: sapien.Pose) -> list[Collision]:
-    """What the hand alone hits (with the food, from above-and-behind down to the release pose; then
-    without it, backing away). Checked before IK: no arm configuration avoids these."""
+def hand_contacts(ctx: Context, gripper: sapien.Pose, holding: float, release: float) -> list[Collision]:
+    """What the hand alone hits: closed on the food (`holding`), from above-and-behind down to the release
+    pose; then opened (`release`) there and backing away, without the food. Checked before IK: no arm
+    configuration avoids these. (The released food itself is checked against the open hand once it is
+    an obstacle again, on the real retreat.)"""
     above = lifted(gripper, LIFT)
     for pose in (gripper, above, *(offset(above, d) for d in (*APPROACH_CHECKS[1:], PREGRASP))):
-        hits = ctx.world.hand_collisions(pose)
+        hits = ctx.world.hand_collisions(pose, fingers=holding)
         if hits:
             return hits
-    for distance in (*APPROACH_CHECKS[1:], PREGRASP):
-        hits = ctx.world.hand_collisions(offset(gripper, distance), held=False)
+    for distance in (0.0, *APPROACH_CHECKS[1:], PREGRASP):
+        hits = ctx.world.hand_collisions(offset(gripper, distance), held=False, fingers=release)
         if hits:
             return hits
     return []
@@ -149,7 +158,8 @@ def _free_placement(
             causes["no room"] = causes.get("no room", 0) + 1
             continue
         gripper = placement * ctx.held.grasp_in_object
-        blocked = hand_contacts(ctx, gripper)
+        holding = finger_joint(ctx.world.joint_names, ctx.q)
+        blocked = hand_contacts(ctx, gripper, holding, release_opening(holding))
         if blocked:
             failures.append(IKResult(None, "collision", blocked))
             continue
@@ -192,10 +202,12 @@ def bind_place(
         if move is None or approach is None or lower is None:
             causes["no motion plan"] = causes.get("no motion plan", 0) + 1
             continue
-        ctx.world.detach()
-        away_q = _arm_ik(ctx, offset(gripper, PREGRASP), at_q, failures, ignore=(food,))
-        retreat = straight_path(ctx.world, at_q, away_q, ignore=(food,))[0] if away_q is not None else None
-        if away_q is None or retreat is None:
+        ctx.world.detach()  # the food is an obstacle again: the opening and the retreat must clear it
+        open_q = with_fingers(ctx.world.joint_names, at_q, release_opening(finger_joint(ctx.world.joint_names, at_q)))
+        release = straight_path(ctx.world, at_q, open_q)[0]
+        away_q = _arm_ik(ctx, offset(gripper, PREGRASP), open_q, failures) if release is not None else None
+        retreat = straight_path(ctx.world, open_q, away_q)[0] if away_q is not None else None
+        if release is None or away_q is None or retreat is None:
             ctx.world.attach(food, grasp_in_object)
             causes["no retreat"] = causes.get("no retreat", 0) + 1
             continue
@@ -216,6 +228,7 @@ def bind_place(
                 Segment("move", move, held=food),
                 Segment("approach", approach, held=food),
                 Segment("lower", lower, held=food),
+                Segment("release", release),
                 Segment("retreat", retreat),
             ],
             changed=frozenset({food}),

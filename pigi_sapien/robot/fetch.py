@@ -43,7 +43,7 @@ TUCKED_ARM = (1.32, 0.7, 0.0, -2.0, 0.0, -0.57, 0.0)
 # change of each joint: a bound on the sweep of a joint-space step. Measured by finite differences over
 # 300 random arm configurations on the collision hulls (yaw 1.13, shoulder pan 1.13, lift 1.01, upper-arm
 # roll 0.66, elbow 0.66, forearm roll 0.34, wrist flex 0.34, wrist roll 0.07), plus 0.15 for the food;
-# tests/robot checks the bound. Head and fingers never move while planning.
+# tests/robot checks the bound. A finger joint moves its finger 1 m per m. The head never moves.
 SWEEP_RADII = {
     "root_x_axis_joint": 1.0,
     "root_y_axis_joint": 1.0,
@@ -56,6 +56,8 @@ SWEEP_RADII = {
     "forearm_roll_joint": 0.5,
     "wrist_flex_joint": 0.5,
     "wrist_roll_joint": 0.25,
+    "l_gripper_finger_joint": 1.0,
+    "r_gripper_finger_joint": 1.0,
 }
 SRDF_SAMPLES = 20000
 PREP_VERSION = "1"
