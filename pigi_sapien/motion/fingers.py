@@ -43,7 +43,7 @@ def hull_surface(points: np.ndarray, count: int = 1500) -> np.ndarray:
     """The vertices plus evenly spread points on their convex hull's surface (seeded, so deterministic):
     a box's eight corners never lie between the pads, its faces do."""
     hull = trimesh.Trimesh(points).convex_hull
-    samples, _ = trimesh.sample.sample_surface_even(hull, count, seed=0)
+    samples, _ = trimesh.sample.sample_surface(hull, count, seed=0)
     return np.concatenate([points, np.asarray(samples)])
 
 
