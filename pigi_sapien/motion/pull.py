@@ -6,14 +6,17 @@ The gripper may touch the door it holds; every other contact counts.
 """
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import sapien
 
 from pigi_sapien.assets.geometry import Door
 from pigi_sapien.assets.urdf import axis_angle_matrix
+from pigi_sapien.motion import fingers
 from pigi_sapien.motion.collision_world import Collision
 from pigi_sapien.motion.context import Context
+from pigi_sapien.motion.fingers import closing_width, hull_surface, open_for, with_fingers
 from pigi_sapien.motion.grasps import frame, offset
 from pigi_sapien.motion.kinematics import IKResult, solve_ik
 from pigi_sapien.motion.paths import plan_path, straight_path
@@ -21,6 +24,7 @@ from pigi_sapien.motion.results import Binding, Failure, Segment
 from pigi_sapien.motion.samplers import free_seed
 from pigi_sapien.robot.fetch import ARM_JOINTS
 from pigi_sapien.world.builder import TIMESTEP
+from pigi_sapien.world.crops import shape_points
 from pigi_sapien.world.sampler import object_geometry
 
 ARM = ("torso_lift_joint", *ARM_JOINTS)
@@ -28,8 +32,10 @@ GRIPPER_LINKS = {"gripper_link", "l_gripper_finger_link", "r_gripper_finger_link
 ARC_STEP = 0.1  # radians of door angle between IK solutions
 PREGRASP = 0.1
 HOLD_TOLERANCE = 0.03  # radians a released door may drift
-HANDLE_TOLERANCE = 0.01  # metres: fingers closing around a bar handle absorb this much
-HANDLE_ANGLE_TOLERANCE = 0.12  # radians, likewise
+HANDLE_TOLERANCE = 0.004  # metres: fingers closed around a bar handle absorb this much
+HANDLE_ANGLE_TOLERANCE = 0.08  # radians, likewise
+HANDLE_REACH = 0.1  # metres from the handle point within which protruding parts count as the handle
+DOOR_CLEARANCE = 0.005  # metres between the fingertips and the door's outer face
 RELEASE = 0.06  # metres the gripper backs off the handle after the pull
 MAX_SWING = 1.6  # radians one pull turns a door, base fixed
 OPENING = (0.7, 1.0)  # fraction of the available swing a pull opens: wide, a half-open door still blocks the arm
@@ -60,10 +66,53 @@ class DoorFrame:
     def normal(self, angle: float) -> np.ndarray:
         return self.root[:3, :3] @ (self._rotation(angle) @ self.front)
 
-    def grasp(self, angle: float) -> sapien.Pose:
-        """Fingers around a vertical bar: approach into the door, fingers closing horizontally."""
-        n = self.normal(angle)
-        return frame(-n, np.array([0.0, 0.0, 1.0]), self.handle(angle) - 0.012 * n)
+    def motion(self, angle: float) -> np.ndarray:
+        """World transform of the door at `angle` (4x4): hinge rotation then the fridge's pose."""
+        hinge = np.array(self.door.hinge_point)
+        m = np.eye(4)
+        m[:3, :3] = self._rotation(angle)
+        m[:3, 3] = hinge - m[:3, :3] @ hinge
+        return self.root @ m
+
+    def carry(self, pose: sapien.Pose, start: float, angle: float) -> sapien.Pose:
+        """A pose fixed to the door at `start`, where the door has turned to `angle`."""
+        relative = self.motion(angle) @ np.linalg.inv(self.motion(start))
+        return sapien.Pose(relative @ pose.to_transformation_matrix())
+
+
+@dataclass
+class HandleGrasp:
+    grasp: sapien.Pose  # gripper pose on the handle, door at the pull's start angle
+    closed: float  # finger joint value touching the handle
+    opening: float  # finger joint value clearing it
+
+
+def handle_grasp(ctx: Context, door: DoorFrame, angle: float) -> HandleGrasp | str:
+    """Fit the open hand to the door's handle: the pads around the part that protrudes from the door's
+    outer face, the fingertips DOOR_CLEARANCE short of that face, centred on the handle; or why not."""
+    n = door.normal(angle)
+    pieces = [p for e in ctx.built.segments[door.name] for p in shape_points(e)]
+    panel = max(pieces, key=lambda p: float(np.prod(np.ptp(p, axis=0) + 1e-3)))
+    face = float(np.max(panel @ n))
+    point = door.handle(angle)
+    protruding = [
+        p
+        for p in pieces
+        if p is not panel
+        and float(np.max(p @ n)) > face + 0.002
+        and float(np.min(np.linalg.norm(p - point, axis=1))) < HANDLE_REACH
+    ]
+    if not protruding:
+        return "no handle protrudes from the door"
+    points = np.concatenate([hull_surface(p, 400) for p in protruding])
+    origin = point + (face + fingers.PAD_X[1] + DOOR_CLEARANCE - float(point @ n)) * n
+    fitted = closing_width(points, frame(-n, np.array([0.0, 0.0, 1.0]), origin))
+    if fitted is None:
+        return "handle too shallow for the fingers"
+    opening = open_for(fitted[1])
+    if opening is None:
+        return "handle too wide for the fingers"
+    return HandleGrasp(fitted[0], fitted[1], opening)
 
 
 def _set_door(ctx: Context, door: DoorFrame, angle: float) -> None:
@@ -97,7 +146,7 @@ def _handle_ik(ctx: Context, door: DoorFrame, target: sapien.Pose, seed: np.ndar
 
 
 def _arc(
-    ctx: Context, door: DoorFrame, seed: np.ndarray, start: float, goal: float
+    ctx: Context, door: DoorFrame, held: HandleGrasp, seed: np.ndarray, start: float, goal: float
 ) -> tuple[np.ndarray | None, IKResult | None]:
     """Joint path following the handle from `start` to `goal` (the door moved along); None and why."""
     steps = max(2, math.ceil(abs(goal - start) / ARC_STEP) + 1)
@@ -108,7 +157,7 @@ def _arc(
         if blocked:
             # The door itself would swing into something: no arm motion can fix that.
             return None, IKResult(None, "collision", [Collision(door.name, b) for b in blocked])
-        result = _handle_ik(ctx, door, door.grasp(float(angle)), path[-1], tries=3)
+        result = _handle_ik(ctx, door, door.carry(held.grasp, start, float(angle)), path[-1], tries=3)
         if result.q is None:
             return None, result
         if np.max(np.abs(result.q - path[-1])) > 0.6:
@@ -148,6 +197,11 @@ def bind_pull(ctx: Context, fridge: str, door_name: str, samples: int = 10) -> B
     if blocked:
         swept = IKResult(None, "collision", [Collision(door.name, b) for b in blocked])
         return Failure.summarise([swept], blockers={door.name})
+    _set_door(ctx, door, start)
+    fitted = handle_grasp(ctx, door, start)
+    if isinstance(fitted, str):
+        return Failure(fitted, blockers=frozenset({door.name}))  # the handle's shape: no robot pose helps
+    names = ctx.world.joint_names
     failures: list[IKResult] = []
     causes: dict[str, int] = {}
     for _ in range(samples):
@@ -160,34 +214,58 @@ def bind_pull(ctx: Context, fridge: str, door_name: str, samples: int = 10) -> B
             failures.append(seed)
             continue
         _set_door(ctx, door, start)
-        at = _handle_ik(ctx, door, door.grasp(start), seed, tries=4)
+        # Up to the handle the hand is open around it and touches nothing, the door included.
+        at = solve_ik(
+            ctx.world,
+            fitted.grasp,
+            with_fingers(names, seed, fitted.opening),
+            ctx.rng,
+            free_joints=ARM,
+            tries=4,
+            position_tolerance=HANDLE_TOLERANCE,
+            angle_tolerance=HANDLE_ANGLE_TOLERANCE,
+        )
         if at.q is None:
             failures.append(at)
             continue
-        pre = solve_ik(ctx.world, offset(door.grasp(start), PREGRASP), at.q, ctx.rng, free_joints=ARM, tries=2)
+        pre = solve_ik(ctx.world, offset(fitted.grasp, PREGRASP), at.q, ctx.rng, free_joints=ARM, tries=2)
         if pre.q is None:
             failures.append(pre)
             continue
-        arc, why = _arc(ctx, door, at.q, start, goal)
+        gripping = with_fingers(names, at.q, fitted.closed)
+        close = straight_path(ctx.world, at.q, gripping, tolerate=_holding(door))[0]
+        arc, why = _arc(ctx, door, fitted, gripping, start, goal) if close is not None else (None, None)
         if arc is None:
             _set_door(ctx, door, start)
             if why is not None:
                 failures.append(why)
+            causes["no motion plan"] = causes.get("no motion plan", 0) + (close is None)
             continue
+        opened = with_fingers(names, arc[-1], fitted.opening)
+        release = straight_path(ctx.world, arc[-1], opened, tolerate=_holding(door))[0]
         away = solve_ik(
             ctx.world,
-            offset(door.grasp(goal), RELEASE),
-            arc[-1],
+            offset(door.carry(fitted.grasp, start, goal), RELEASE),
+            opened,
             ctx.rng,
             free_joints=ARM,
             tries=3,
             angle_tolerance=HANDLE_ANGLE_TOLERANCE,
         )
-        retreat = straight_path(ctx.world, arc[-1], away.q, tolerate=_holding(door))[0] if away.q is not None else None
+        retreat = straight_path(ctx.world, opened, away.q)[0] if away.q is not None and release is not None else None
         _set_door(ctx, door, start)
-        move = plan_path(ctx.world, ctx.q, pre.q, ctx.rng)
-        approach = straight_path(ctx.world, pre.q, at.q, tolerate=_holding(door))[0]
-        if away.q is None or retreat is None or move is None or approach is None:
+        unfold = straight_path(ctx.world, ctx.q, with_fingers(names, ctx.q, fitted.opening))[0]
+        move = plan_path(ctx.world, unfold[-1], pre.q, ctx.rng) if unfold is not None else None
+        approach = straight_path(ctx.world, pre.q, at.q)[0]
+        if (
+            close is None
+            or release is None
+            or away.q is None
+            or retreat is None
+            or unfold is None
+            or move is None
+            or approach is None
+        ):
             causes["no motion plan"] = causes.get("no motion plan", 0) + 1
             continue
         _set_door(ctx, door, goal)
@@ -202,14 +280,17 @@ def bind_pull(ctx: Context, fridge: str, door_name: str, samples: int = 10) -> B
         return Binding(
             {"q": [float(v) for v in pre.q], "a": [goal]},
             [
+                Segment("open", unfold),
                 Segment("move", move),
                 Segment("approach", approach),
+                Segment("close", close),
                 Segment(
                     "pull",
                     arc,
                     door=(fridge, door.door.joint, start, goal),
                     door_angles=np.linspace(start, goal, len(arc)),  # the angle each arc IK solved at
                 ),
+                Segment("release", release),
                 Segment("retreat", retreat),
             ],
             changed=frozenset({door.name}),

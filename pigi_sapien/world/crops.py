@@ -27,9 +27,9 @@ class Crop:
     window: tuple[int, int, int, int]  # u0, v0, u1, v1 in the scene picture
 
 
-def entity_points(entity: sapien.Entity, local: bool = False) -> np.ndarray:
-    """Vertices of an entity's collision shapes (boxes as their corners), in the world frame or,
-    with `local`, in the entity's own frame."""
+def shape_points(entity: sapien.Entity, local: bool = False) -> list[np.ndarray]:
+    """The vertices of each of an entity's collision shapes (boxes as their corners), one array per shape,
+    in the world frame or, with `local`, in the entity's own frame."""
     points = []
     for component in entity.components:
         if not isinstance(component, sapien.physx.PhysxRigidBaseComponent):
@@ -45,6 +45,13 @@ def entity_points(entity: sapien.Entity, local: bool = False) -> np.ndarray:
                 continue
             frame = shape_pose if local else entity.pose.to_transformation_matrix() @ shape_pose
             points.append(v @ frame[:3, :3].T + frame[:3, 3])
+    return points
+
+
+def entity_points(entity: sapien.Entity, local: bool = False) -> np.ndarray:
+    """Vertices of an entity's collision shapes (boxes as their corners), in the world frame or,
+    with `local`, in the entity's own frame."""
+    points = shape_points(entity, local)
     return np.concatenate(points) if points else np.zeros((0, 3))
 
 

@@ -3,7 +3,8 @@
 own forward kinematics), and tests the robot against every scene body with FCL on the VISUAL triangle
 meshes, not the planner's convex collision pieces. It shares no code with the planner's checks.
 
-Reported: robot-scene contacts (the hand may touch only the door it is pulling, during that pull;
+Reported: robot-scene contacts (the hand may touch only the door it pulls, between closing on its handle
+and letting go;
 held food may touch its supports only while lifted or lowered), the deepest finger penetration into
 any food's visual mesh, and joint position, velocity and acceleration limits from finite differences
 of the stored samples.
@@ -43,7 +44,8 @@ class _Body:
 @dataclass
 class Report:
     contacts: list[str] = field(default_factory=list)
-    finger_penetration: float = 0.0  # metres
+    finger_penetration: float = 0.0  # metres, into any food
+    handle_penetration: float = 0.0  # metres, into the door being pulled (its handle)
     limit_violations: list[str] = field(default_factory=list)
     samples: int = 0
 
@@ -157,7 +159,9 @@ def check_solution(folder: Path) -> Report:
         times = np.asarray(segment["times"], dtype=float)
         positions = np.asarray(segment["positions"], dtype=float)
         report.limit_violations += _limits(segment["kind"], times, positions, names, limits[np.argsort(order)])
-        near_pull = {index - 1, index, index + 1} & pulls
+        # The hand may touch the door it pulls while it closes on the handle, pulls and lets go; not while
+        # it approaches or retreats with the fingers open.
+        near_pull = {index - 1, index, index + 1} & pulls if segment["kind"] in ("close", "pull", "release") else set()
         pulled = {segments[i]["door"][0] + ":" + _door_name(built, segments[i]["door"]) for i in near_pull}
         held = segment["held"]
         if held_before and not held and held_before in places:  # just let go: it rests where it was put
@@ -196,6 +200,9 @@ def _check_sample(report, kind, held, pulled, robot_bodies, scene_bodies, foods)
             if sb.name in foods:
                 continue  # food is measured by penetration below
             if rb.name in HAND and sb.name in pulled:
+                if rb.name in FINGERS:  # the fingers close on the handle: how deep do they go?
+                    depth = _penetration(rb, mr, sb, ms)
+                    report.handle_penetration = max(report.handle_penetration, depth)
                 continue  # the hand on the handle of the door it pulls
             if _touch(rb, mr, sb, ms):
                 report.contacts.append(f"{kind}: {rb.name} touches {sb.name}")

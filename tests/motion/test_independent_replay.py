@@ -26,6 +26,7 @@ def _assert_faithful(folder: Path) -> None:
     assert report.samples > 100
     assert report.contacts == [], report.contacts[:5]
     assert report.finger_penetration <= 0.002, f"fingers {report.finger_penetration * 1000:.1f} mm into food"
+    assert report.handle_penetration <= 0.002, f"fingers {report.handle_penetration * 1000:.1f} mm into a handle"
     assert report.limit_violations == [], report.limit_violations[:5]
 
 

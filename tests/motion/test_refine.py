@@ -49,7 +49,8 @@ def test_closed_door_skeleton_fails_and_the_door_skeleton_binds() -> None:
     assert starts == sorted(starts) and timed[-1].start + timed[-1].times[-1] > 5.0
     assert all(np.all(np.diff(s.times) > 0) for s in timed if len(s.times) > 1)
     kinds = [s.kind for s in timed]
-    assert kinds[:4] == ["move", "approach", "pull", "retreat"]
+    # The gripper opens, the robot moves, approaches, closes on the handle, pulls, lets go and backs off.
+    assert kinds[:7] == ["open", "move", "approach", "close", "pull", "release", "retreat"]
 
 
 def test_placing_into_a_closed_fridge_hits_its_door_and_reach_is_geometric() -> None:
