@@ -420,18 +420,10 @@ def derive_geometry(model: PartNetModel, size: SizeRule | None = None) -> ModelG
             spaces = _spaces(body, body_links[0], doors, front, door_boxes)
         for space in spaces:
             b = space.box
-            # The floor itself, straight below the space's centre (the box keeps a margin above it), so
-            # food is put down on it rather than dropped.
-            drop = _ray_distance(body, np.array(b.center), np.array([0.0, 0.0, -1.0]))
-            floor = (
-                b.center[2] - drop
-                if drop < b.center[2] - b.lo[2] + 0.02 * (whole.bounds[1][2] - whole.bounds[0][2])
-                else b.lo[2]
-            )
+            # The floor keeps the space's margin above the visual floor: the body's voxel collision pieces
+            # can stand higher than the visual mesh (issue 10 derives spaces from the pieces themselves).
             surfaces.append(
-                Surface(
-                    f"{space.name}_floor", space.link, (b.lo[0], b.lo[1]), (b.hi[0], b.hi[1]), float(floor), space.name
-                )
+                Surface(f"{space.name}_floor", space.link, (b.lo[0], b.lo[1]), (b.hi[0], b.hi[1]), b.lo[2], space.name)
             )
         surfaces += _top_surfaces(model, body_links, qclosed)
     elif kind == "table":

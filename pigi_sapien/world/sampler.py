@@ -23,7 +23,7 @@ Rect = tuple[np.ndarray, np.ndarray]
 # (table name, top lo xy, top hi xy, top z, footprints of the fridges on it)
 TableTop = tuple[str, np.ndarray, np.ndarray, float, list[Rect]]
 FOOD_CLEARANCE = 0.012
-DROP = 0.0005  # metres above its support that food is put down: on it, not dropped onto it
+DROP = 0.002  # metres above its support that food is put down (collision pieces are coarser than meshes)
 
 
 def _rot(yaw: float) -> np.ndarray:
