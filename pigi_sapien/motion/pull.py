@@ -32,8 +32,12 @@ GRIPPER_LINKS = {"gripper_link", "l_gripper_finger_link", "r_gripper_finger_link
 ARC_STEP = 0.1  # radians of door angle between IK solutions
 PREGRASP = 0.1
 HOLD_TOLERANCE = 0.03  # radians a released door may drift
-HANDLE_TOLERANCE = 0.004  # metres: fingers closed around a bar handle absorb this much
-HANDLE_ANGLE_TOLERANCE = 0.08  # radians, likewise
+# How far the gripper may be off the handle along the arc (IK tolerances), and the play the closed fingers
+# leave each side of it: together they keep the pads within 2 mm of the handle's surface (0.04 rad turns
+# a pad tip 1.2 mm).
+HANDLE_TOLERANCE = 0.002  # metres
+HANDLE_ANGLE_TOLERANCE = 0.04  # radians
+HANDLE_PLAY = 0.0015  # metres
 HANDLE_REACH = 0.1  # metres from the handle point within which protruding parts count as the handle
 DOOR_CLEARANCE = 0.005  # metres between the fingertips and the door's outer face
 RELEASE = 0.06  # metres the gripper backs off the handle after the pull
@@ -112,7 +116,7 @@ def handle_grasp(ctx: Context, door: DoorFrame, angle: float) -> HandleGrasp | s
     opening = open_for(fitted[1])
     if opening is None:
         return "handle too wide for the fingers"
-    return HandleGrasp(fitted[0], fitted[1], opening)
+    return HandleGrasp(fitted[0], fitted[1] + HANDLE_PLAY, opening)
 
 
 def _set_door(ctx: Context, door: DoorFrame, angle: float) -> None:
