@@ -1,9 +1,11 @@
-"""Trajectory timing on real bound plans: the old toppra spline against exact per-piece ruckig profiles.
+"""Trajectory timing on real bound plans: the old toppra spline, exact per-piece ruckig profiles stopping at
+every corner, and the same with corners blended where the blend passes the collision check (the planner's).
 
 For each problem: plan with Baseline, then time the bound plan's checked paths both ways and print, per
 task, medians of the plan duration, the worst velocity / acceleration / jerk relative to the limits
 (evaluated every 2 ms), and the gripper's deviation from the checked polyline (mm).
-The toppra spline is rebuilt here only as the 'before' reference; the planner uses `motion/timing.py`.
+The toppra spline is rebuilt here only as the 'before' reference; the planner uses `motion/solution.py`
+('blended'). A blend leaves the polyline near a corner by design, checked; its deviation is printed too.
 
 Run: `.venv/bin/python scripts/bench_trajectory.py --seeds 5`
 """
@@ -21,6 +23,7 @@ from pigi_sapien.config.task import load_task
 from pigi_sapien.domain.extract import problem_from_spec
 from pigi_sapien.motion.context import Context
 from pigi_sapien.motion.refine import Budget, refiner
+from pigi_sapien.motion.solution import time_plan
 from pigi_sapien.motion.timing import ACCELERATION, JERK, VELOCITY, parameterise, peak_derivatives
 from pigi_sapien.paths import TASKS_DIR
 from pigi_sapien.planning.registry import PlannerDefaults
@@ -77,7 +80,7 @@ def main() -> None:
         f"{'jerk/limit':>10s} {'gripper dev mm':>14s}"
     )
     for task in args.tasks:
-        rows: dict[str, list[tuple[float, float, float, float, float]]] = {"toppra": [], "ruckig": []}
+        rows: dict[str, list[tuple[float, float, float, float, float]]] = {"toppra": [], "ruckig": [], "blended": []}
         for seed in range(args.seeds):
             realised = realise(load_task(TASKS_DIR / f"{task}.yaml"), seed)
             problem = problem_from_spec(realised.spec)
@@ -86,7 +89,8 @@ def main() -> None:
             result = batch_sorted_tamp(problem, BaselineScorer(), refine, k=d.k, timeout=d.timeout)
             if result.plan is None:
                 continue
-            totals = {"toppra": [0.0, 0.0, 0.0, 0.0, 0.0], "ruckig": [0.0, 0.0, 0.0, 0.0, 0.0]}
+            totals = {m: [0.0, 0.0, 0.0, 0.0, 0.0] for m in ("toppra", "ruckig", "blended")}
+            blended = time_plan(result.plan, ctx)  # corners blended where checked, in each segment's scene
             for segment in result.plan.segments:
                 dur, q, _ = toppra_spline(segment.path)
                 if len(q) > 3:
@@ -110,6 +114,17 @@ def main() -> None:
                 fine = np.array([p.state(float(t))[0] for p in timed.pieces for t in np.arange(0, p.duration, 0.002)])
                 if len(fine):
                     new[4] = max(new[4], deviation_mm(ctx, fine, segment.path))
+            for segment, timed_segment in zip(result.plan.segments, blended, strict=True):
+                timed = timed_segment.timed
+                assert timed is not None
+                pv, pa, pj = peak_derivatives(timed)
+                row = totals["blended"]
+                row[0] += timed.duration
+                ratios = (pv / VELOCITY, pa / ACCELERATION, pj / JERK)
+                row[1:4] = [max(row[k + 1], *ratios[k]) for k in range(3)]
+                fine = np.array([p.state(float(t))[0] for p in timed.pieces for t in np.arange(0, p.duration, 0.002)])
+                if len(fine):
+                    row[4] = max(row[4], deviation_mm(ctx, fine, segment.path))
             for method, values in totals.items():
                 rows[method].append(tuple(values))  # type: ignore[arg-type]
         for method, values in rows.items():

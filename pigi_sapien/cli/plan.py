@@ -140,7 +140,7 @@ def _write(
     }
     if result.plan is not None:
         plan = result.plan
-        timed = time_plan(plan)
+        timed = time_plan(plan, ctx)  # corners blended where the blend is checked
         summary["skeleton"] = {**plan.skeleton.to_json(), "tuples": [list(t) for t in plan.skeleton.tuples]}
         summary["actions"] = [str(a) for a in plan.actions]
         summary["values"] = plan.values

@@ -184,6 +184,7 @@ def bind_pick(ctx: Context, food: str, region: str, attempts: int = 3) -> Bindin
         if close is None:
             causes[f"collision with {hits[0].obstacle}"] = causes.get(f"collision with {hits[0].obstacle}", 0) + 1
             continue
+        free = ctx.snapshot()
         ctx.world.attach(food, plan.grasp_in_object)
         out = _lift_and_retreat(ctx, plan.grasp_world, holding_q, food)
         if out is None:
@@ -196,15 +197,16 @@ def bind_pick(ctx: Context, food: str, region: str, attempts: int = 3) -> Bindin
         body.set_kinematic(True)  # carried: it follows the gripper, not gravity
         ctx.q = back_q
         ctx.set_robot(back_q)
+        holding = ctx.snapshot()
         return Binding(
             {"q": [float(v) for v in plan.base_q], "g": _pose_list(plan.grasp_in_object)},
             [
-                Segment("open", unfold),
-                Segment("move", move),
-                Segment("approach", approach),
+                Segment("open", unfold, state=free),
+                Segment("move", move, state=free),
+                Segment("approach", approach, state=free),
                 Segment("close", close),
-                Segment("lift", lift_path, held=food),
-                Segment("retreat", retreat, held=food),
+                Segment("lift", lift_path, held=food, state=holding, ignore_held=True),
+                Segment("retreat", retreat, held=food, state=holding),
             ],
             changed=frozenset({food}),
         )

@@ -202,6 +202,7 @@ def bind_place(
         if move is None or approach is None or lower is None:
             causes["no motion plan"] = causes.get("no motion plan", 0) + 1
             continue
+        carrying = ctx.snapshot()
         ctx.world.detach()  # the food is an obstacle again: the opening and the retreat must clear it
         open_q = with_fingers(ctx.world.joint_names, at_q, release_opening(finger_joint(ctx.world.joint_names, at_q)))
         release = straight_path(ctx.world, at_q, open_q)[0]
@@ -221,15 +222,16 @@ def bind_place(
         ctx.held = None
         ctx.world.sync([food])
         ctx.q = away_q
+        released = ctx.snapshot()
         pose = ctx.built.actors[food].pose
         return Binding(
             {"q": [float(v) for v in before_q], "p": [float(v) for v in (*pose.p, *pose.q)]},
             [
-                Segment("move", move, held=food),
-                Segment("approach", approach, held=food),
-                Segment("lower", lower, held=food),
+                Segment("move", move, held=food, state=carrying),
+                Segment("approach", approach, held=food, state=carrying),
+                Segment("lower", lower, held=food, state=carrying),
                 Segment("release", release),
-                Segment("retreat", retreat),
+                Segment("retreat", retreat, state=released),
             ],
             changed=frozenset({food}),
         )

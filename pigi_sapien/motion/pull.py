@@ -258,6 +258,7 @@ def bind_pull(ctx: Context, fridge: str, door_name: str, samples: int = 10) -> B
         )
         retreat = straight_path(ctx.world, opened, away.q)[0] if away.q is not None and release is not None else None
         _set_door(ctx, door, start)
+        closed_door = ctx.snapshot()
         unfold = straight_path(ctx.world, ctx.q, with_fingers(names, ctx.q, fitted.opening))[0]
         move = plan_path(ctx.world, unfold[-1], pre.q, ctx.rng) if unfold is not None else None
         approach = straight_path(ctx.world, pre.q, at.q)[0]
@@ -281,21 +282,24 @@ def bind_pull(ctx: Context, fridge: str, door_name: str, samples: int = 10) -> B
             causes["door does not stay open"] = causes.get("door does not stay open", 0) + 1
             continue
         ctx.q = away.q
+        opened_door = ctx.snapshot()
         return Binding(
             {"q": [float(v) for v in pre.q], "a": [goal]},
             [
-                Segment("open", unfold),
-                Segment("move", move),
-                Segment("approach", approach),
+                Segment("open", unfold, state=closed_door),
+                Segment("move", move, state=closed_door),
+                Segment("approach", approach, state=closed_door),
                 Segment("close", close),
                 Segment(
                     "pull",
                     arc,
                     door=(fridge, door.door.joint, start, goal),
                     door_angles=np.linspace(start, goal, len(arc)),  # the angle each arc IK solved at
+                    state=closed_door,
+                    tolerate=door.name,
                 ),
                 Segment("release", release),
-                Segment("retreat", retreat),
+                Segment("retreat", retreat, state=opened_door),
             ],
             changed=frozenset({door.name}),
         )

@@ -5,6 +5,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from pigi_sapien.motion.context import Snapshot
 from pigi_sapien.motion.kinematics import IKResult
 
 
@@ -15,6 +16,10 @@ class Segment:
     held: str | None = None  # food carried along this segment
     door: tuple[str, str, float, float] | None = None  # (fridge, joint, from angle, to angle) for pulls
     door_angles: np.ndarray | None = None  # for pulls: the door's angle at each configuration of `path`
+    # The scene as the path was checked (for checking corner blends later), and how it was checked.
+    state: "Snapshot | None" = None
+    ignore_held: bool = False  # the held food may touch things (lifting it off its support)
+    tolerate: str | None = None  # a door the hand may touch (it holds its handle)
 
 
 @dataclass

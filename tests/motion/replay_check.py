@@ -231,11 +231,14 @@ def _limits(kind: str, times: np.ndarray, positions: np.ndarray, names: list[str
     times, positions = times[keep], positions[keep]
     if len(times) > 2:
         dt = np.diff(times)
-        v = np.diff(positions, axis=0) / dt[:, None]
-        a = np.diff(v, axis=0) / ((dt[1:] + dt[:-1]) / 2)[:, None]
+        v = np.diff(positions, axis=0) / dt[:, None]  # a mean velocity: some instant had it
+        # Second differences of evenly spaced samples equal the acceleration at some instant (for motions
+        # whose acceleration is continuous); unevenly spaced triples prove nothing and are skipped.
+        even = np.abs(dt[1:] - dt[:-1]) < 1e-3
+        a = (positions[2:] - 2 * positions[1:-1] + positions[:-2])[even] / (dt[:-1][even] ** 2)[:, None]
         for k, name in enumerate(names):
             if np.abs(v[:, k]).max() > VELOCITY[k] * 1.01 + 1e-6:
                 out.append(f"{kind}: {name} velocity {np.abs(v[:, k]).max():.3f} > {VELOCITY[k]}")
-            if np.abs(a[:, k]).max() > ACCELERATION[k] * 1.05 + 1e-4:
+            if len(a) and np.abs(a[:, k]).max() > ACCELERATION[k] * 1.02 + 1e-3:
                 out.append(f"{kind}: {name} acceleration {np.abs(a[:, k]).max():.3f} > {ACCELERATION[k]}")
     return out

@@ -8,7 +8,8 @@ import itertools
 import numpy as np
 import pytest
 
-from pigi_sapien.motion.timing import ACCELERATION, JERK, VELOCITY, check_limits, corners, parameterise
+from pigi_sapien.motion.blending import BlendCheck
+from pigi_sapien.motion.timing import ACCELERATION, JERK, VELOCITY, BlendPiece, check_limits, corners, parameterise
 
 DOF = 15
 
@@ -97,3 +98,51 @@ def test_waypoint_values_follow_the_robot() -> None:
     angles = np.interp(timed.waypoint, np.arange(5), [0.0, 0.2, 0.4, 0.6, 0.8])
     assert angles[0] == 0.0 and angles[-1] == pytest.approx(0.8)
     assert np.all(np.diff(angles) >= -1e-12)
+
+
+def _check(is_free, dof: int = DOF) -> BlendCheck:  # type: ignore[no-untyped-def]
+    return BlendCheck(is_free, np.ones(dof), 0.02, np.full(dof, -100.0), np.full(dof, 100.0))
+
+
+def _gentle_arc(n: int = 12) -> np.ndarray:
+    """Like a door pull: many short pieces turning a little at each corner."""
+    angles = np.linspace(0.0, 1.2, n)
+    path = np.zeros((n, DOF))
+    path[:, 7], path[:, 8], path[:, 9] = 0.4 * np.cos(angles), 0.4 * np.sin(angles), 0.2 * angles
+    return path
+
+
+def test_blends_pass_corners_without_stopping_within_every_limit() -> None:
+    path = _gentle_arc()
+    rest = parameterise(path)
+    blended = parameterise(path, check=_check(lambda q, w: True))
+    assert any(isinstance(p, BlendPiece) for p in blended.pieces)
+    assert blended.duration < 0.9 * rest.duration
+    assert check_limits(blended, np.full(DOF, -100.0), np.full(DOF, 100.0)) == []
+    dt = 1e-3
+    q = _fine_positions(blended, dt)
+    velocity = np.diff(q, axis=0) / dt
+    assert np.all(np.abs(velocity).max(axis=0) <= VELOCITY * 1.001 + 1e-9)
+    assert np.allclose(blended.positions[0], path[0]) and np.allclose(blended.positions[-1], path[-1])
+    assert np.all(np.diff(blended.waypoint) >= -1e-9)  # a door following the path moves one way
+
+
+def test_a_blend_that_fails_the_check_is_not_taken() -> None:
+    path = _gentle_arc()
+    assert parameterise(path, check=_check(lambda q, w: False)).duration == pytest.approx(parameterise(path).duration)
+
+
+def test_every_blend_sample_passes_the_check() -> None:
+    """Re-check the blends of the final trajectory densely with the predicate they were accepted under:
+    here, staying within 3 mm (joint space) of the checked polyline."""
+    path = _gentle_arc()
+
+    def near(q: np.ndarray, w: float) -> bool:
+        return _distance_to_polyline(q, path) <= 0.003
+
+    blended = parameterise(path, check=_check(near))
+    blends = [p for p in blended.pieces if isinstance(p, BlendPiece)]
+    assert blends
+    for piece in blends:
+        for t in np.linspace(0.0, piece.duration, 300):
+            assert _distance_to_polyline(piece.state(float(t))[0], path) <= 0.003 + 1e-6

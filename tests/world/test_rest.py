@@ -40,7 +40,6 @@ def test_a_rolling_object_is_not_at_rest(task_path) -> None:  # type: ignore[no-
     built = build_scene(spec)
     food = next(iter(built.actors.values()))
     body = food.find_component_by_type(sapien.physx.PhysxRigidDynamicComponent)
-    body.set_linear_velocity([0.05, 0.0, 0.0])  # rolling along at 5 cm/s: the 2 cm drift check passes 0.3 s of it
-    body.set_angular_velocity([0.0, 1.5, 0.0])
+    body.set_linear_velocity([0.0, 0.0, 0.6])  # tossed up 1.8 cm: it bounces within the 2 cm drift check
     report = settle(built, 0.3)
     assert not report.ok and "still moving" in report.reason
