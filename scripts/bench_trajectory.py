@@ -24,7 +24,7 @@ from pigi_sapien.domain.extract import problem_from_spec
 from pigi_sapien.motion.context import Context
 from pigi_sapien.motion.refine import Budget, refiner
 from pigi_sapien.motion.solution import time_plan
-from pigi_sapien.motion.timing import ACCELERATION, JERK, VELOCITY, parameterise, peak_derivatives
+from pigi_sapien.motion.timing import ACCELERATION, JERK, VELOCITY, TimedPath, parameterise, peak_derivatives
 from pigi_sapien.paths import TASKS_DIR
 from pigi_sapien.planning.registry import PlannerDefaults
 from pigi_sapien.planning.scorers import BaselineScorer
@@ -69,6 +69,17 @@ def deviation_mm(ctx: Context, samples: np.ndarray, path: np.ndarray) -> float:
     return 1000 * worst
 
 
+def accumulate(row: list[float], timed: TimedPath, ctx: Context, path: np.ndarray) -> None:
+    """Add a timed segment to a plan's row: duration, worst limit ratios (every 2 ms), worst deviation."""
+    pv, pa, pj = peak_derivatives(timed)
+    row[0] += timed.duration
+    ratios = (pv / VELOCITY, pa / ACCELERATION, pj / JERK)
+    row[1:4] = [max(row[k + 1], *ratios[k]) for k in range(3)]
+    fine = np.array([p.state(float(t))[0] for p in timed.pieces for t in np.arange(0, p.duration, 0.002)])
+    if len(fine):
+        row[4] = max(row[4], deviation_mm(ctx, fine, path))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--seeds", type=int, default=5)
@@ -105,26 +116,10 @@ def main() -> None:
                         max(old[3], *(j / JERK)),
                     ]
                     old[4] = max(old[4], deviation_mm(ctx, q, segment.path))
-                timed = parameterise(segment.path)
-                pv, pa, pj = peak_derivatives(timed)
-                new = totals["ruckig"]
-                new[0] += timed.duration
-                ratios = (pv / VELOCITY, pa / ACCELERATION, pj / JERK)
-                new[1:4] = [max(new[k + 1], *ratios[k]) for k in range(3)]
-                fine = np.array([p.state(float(t))[0] for p in timed.pieces for t in np.arange(0, p.duration, 0.002)])
-                if len(fine):
-                    new[4] = max(new[4], deviation_mm(ctx, fine, segment.path))
+                accumulate(totals["ruckig"], parameterise(segment.path), ctx, segment.path)
             for segment, timed_segment in zip(result.plan.segments, blended, strict=True):
-                timed = timed_segment.timed
-                assert timed is not None
-                pv, pa, pj = peak_derivatives(timed)
-                row = totals["blended"]
-                row[0] += timed.duration
-                ratios = (pv / VELOCITY, pa / ACCELERATION, pj / JERK)
-                row[1:4] = [max(row[k + 1], *ratios[k]) for k in range(3)]
-                fine = np.array([p.state(float(t))[0] for p in timed.pieces for t in np.arange(0, p.duration, 0.002)])
-                if len(fine):
-                    row[4] = max(row[4], deviation_mm(ctx, fine, segment.path))
+                assert timed_segment.timed is not None
+                accumulate(totals["blended"], timed_segment.timed, ctx, segment.path)
             for method, values in totals.items():
                 rows[method].append(tuple(values))  # type: ignore[arg-type]
         for method, values in rows.items():
