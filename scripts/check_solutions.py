@@ -1,0 +1,68 @@
+"""Plan the benchmark's problems with `pigi plan` and replay every solution through the independent check
+(`tests/motion/replay_check.py`: visual meshes, finger penetration, limits by finite differences).
+
+Prints, per task: problems solved, solutions with any robot-scene contact, the deepest finger
+penetration into food and into a handle, and solutions breaking a limit.
+Run: `.venv/bin/python scripts/check_solutions.py --problems 20` (about 10 minutes per task on 2 cores).
+"""
+
+import argparse
+import json
+import multiprocessing
+import subprocess
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+TASKS = ("one_fridge_table_pick", "two_fridge_pick", "one_fridge_table_in", "two_fridge_in")
+
+
+def run_one(job: tuple[str, int, str]) -> dict[str, object]:
+    sys.path.insert(0, str(REPO))
+    from tests.motion.replay_check import check_solution
+
+    task, seed, out = job
+    folder = Path(out) / f"{task}-{seed}"
+    cmd = [sys.executable, "-m", "pigi_sapien.cli.main", "plan", f"tasks/{task}.yaml", "--seed", str(seed)]
+    done = subprocess.run([*cmd, "--no-gif", "--out", str(folder)], capture_output=True, text=True, cwd=REPO)
+    if done.returncode != 0:
+        return {"task": task, "seed": seed, "solved": False}
+    report = check_solution(folder)
+    return {
+        "task": task,
+        "seed": seed,
+        "solved": True,
+        "contacts": report.contacts[:3],
+        "finger_mm": 1000 * report.finger_penetration,
+        "handle_mm": 1000 * report.handle_penetration,
+        "limits": report.limit_violations[:3],
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--problems", type=int, default=20)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--out", default="outputs/check_solutions")
+    parser.add_argument("--tasks", nargs="*", default=list(TASKS))
+    args = parser.parse_args()
+    jobs = [(t, s, args.out) for t in args.tasks for s in range(args.problems)]
+    with multiprocessing.Pool(args.workers) as pool:
+        results = list(pool.imap_unordered(run_one, jobs))
+    (Path(args.out) / "results.json").write_text(json.dumps(results, indent=1) + "\n")
+    print(f"{'task':22s} {'solved':>7s} {'contact':>8s} {'finger mm':>10s} {'handle mm':>10s} {'limits':>7s}")
+    for task in args.tasks:
+        rows = [r for r in results if r["task"] == task]
+        solved = [r for r in rows if r["solved"]]
+        contact = sum(bool(r["contacts"]) for r in solved)
+        broke = sum(bool(r["limits"]) for r in solved)
+        finger = max((float(r["finger_mm"]) for r in solved), default=0.0)  # type: ignore[arg-type]
+        handle = max((float(r["handle_mm"]) for r in solved), default=0.0)  # type: ignore[arg-type]
+        print(f"{task:22s} {len(solved):3d}/{len(rows):<3d} {contact:8d} {finger:10.2f} {handle:10.2f} {broke:7d}")
+        for r in solved:
+            if r["contacts"] or r["limits"]:
+                print(f"    seed {r['seed']}: {r['contacts']} {r['limits']}")
+
+
+if __name__ == "__main__":
+    main()
