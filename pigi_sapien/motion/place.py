@@ -212,15 +212,23 @@ def bind_place(
             ctx.world.attach(food, grasp_in_object)
             causes["no retreat"] = causes.get("no retreat", 0) + 1
             continue
-        if not _settles(ctx, food, placement, away_q):
+        settled = _settles(ctx, food, placement, away_q)
+        # Let go, the food drops its few millimetres and settles long before the hand is back out: the
+        # retreat must clear it where it came to rest.
+        ctx.world.sync([food])
+        if settled and straight_path(ctx.world, open_q, away_q)[0] is None:
+            settled, why = False, "retreat hits the settled food"
+        else:
+            why = "unstable placement"
+        if not settled:
             ctx.set_robot(ctx.q)
             body = ctx.built.actors[food].find_component_by_type(sapien.physx.PhysxRigidDynamicComponent)
             body.set_kinematic(True)
+            ctx.set_actor_pose(food, placement)
             ctx.world.attach(food, grasp_in_object)
-            causes["unstable placement"] = causes.get("unstable placement", 0) + 1
+            causes[why] = causes.get(why, 0) + 1
             continue
         ctx.held = None
-        ctx.world.sync([food])
         ctx.q = away_q
         released = ctx.snapshot()
         pose = ctx.built.actors[food].pose

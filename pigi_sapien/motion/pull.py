@@ -29,14 +29,14 @@ from pigi_sapien.world.sampler import object_geometry
 
 ARM = ("torso_lift_joint", *ARM_JOINTS)
 GRIPPER_LINKS = {"gripper_link", "l_gripper_finger_link", "r_gripper_finger_link", "wrist_roll_link", "wrist_flex_link"}
-ARC_STEP = 0.1  # radians of door angle between IK solutions
+ARC_STEP = 0.05  # radians of door angle between IK solutions (the hand's chord stays within ~0.2 mm of the arc)
 PREGRASP = 0.1
 HOLD_TOLERANCE = 0.03  # radians a released door may drift
 # How far the gripper may be off the handle along the arc (IK tolerances), and the play the closed fingers
 # leave each side of it: together they keep the pads within 2 mm of the handle's surface (0.04 rad turns
-# a pad tip 1.2 mm).
+# a pad tip 0.9 mm).
 HANDLE_TOLERANCE = 0.002  # metres
-HANDLE_ANGLE_TOLERANCE = 0.04  # radians
+HANDLE_ANGLE_TOLERANCE = 0.03  # radians
 HANDLE_PLAY = 0.0015  # metres
 HANDLE_REACH = 0.1  # metres from the handle point within which protruding parts count as the handle
 DOOR_CLEARANCE = 0.005  # metres between the fingertips and the door's outer face

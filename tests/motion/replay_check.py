@@ -46,6 +46,7 @@ class Report:
     contacts: list[str] = field(default_factory=list)
     finger_penetration: float = 0.0  # metres, into any food
     handle_penetration: float = 0.0  # metres, into the door being pulled (its handle)
+    deepest: dict[str, float] = field(default_factory=dict)  # segment kind -> deepest finger penetration
     limit_violations: list[str] = field(default_factory=list)
     samples: int = 0
 
@@ -164,9 +165,11 @@ def check_solution(folder: Path) -> Report:
         near_pull = {index - 1, index, index + 1} & pulls if segment["kind"] in ("close", "pull", "release") else set()
         pulled = {segments[i]["door"][0] + ":" + _door_name(built, segments[i]["door"]) for i in near_pull}
         held = segment["held"]
-        if held_before and not held and held_before in places:  # just let go: it rests where it was put
+        # Let go: the food stays between the opening fingers, then rests where it settled (plan.json).
+        if held_before and not held and segment["kind"] != "release" and held_before in places:
             built.actors[held_before].set_pose(places[held_before])
-        held_before = held
+            held_before = None
+        held_before = held or held_before
         ts = np.r_[np.arange(0.0, times[-1], STEP), times[-1]] if times[-1] > 0 else np.zeros(1)
         for t in ts:
             q = np.array([np.interp(t, times, positions[:, k]) for k in range(positions.shape[1])])
@@ -203,6 +206,7 @@ def _check_sample(report, kind, held, pulled, robot_bodies, scene_bodies, foods)
                 if rb.name in FINGERS:  # the fingers close on the handle: how deep do they go?
                     depth = _penetration(rb, mr, sb, ms)
                     report.handle_penetration = max(report.handle_penetration, depth)
+                    report.deepest[kind] = max(report.deepest.get(kind, 0.0), depth)
                 continue  # the hand on the handle of the door it pulls
             if _touch(rb, mr, sb, ms):
                 report.contacts.append(f"{kind}: {rb.name} touches {sb.name}")
@@ -210,7 +214,9 @@ def _check_sample(report, kind, held, pulled, robot_bodies, scene_bodies, foods)
         for food, body in foods.items():
             mf = body.entity.pose.to_transformation_matrix()
             if rb.name in FINGERS:
-                report.finger_penetration = max(report.finger_penetration, _penetration(rb, mr, body, mf))
+                depth = _penetration(rb, mr, body, mf)
+                report.finger_penetration = max(report.finger_penetration, depth)
+                report.deepest[kind] = max(report.deepest.get(kind, 0.0), depth)
             elif _touch(rb, mr, body, mf):
                 report.contacts.append(f"{kind}: {rb.name} touches {food}")
     if held and kind not in ("lift", "lower"):
