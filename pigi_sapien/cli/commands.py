@@ -93,11 +93,11 @@ def cmd_plan(args: argparse.Namespace) -> int:
         gif=not args.no_gif,
     )
     config = load_task(Path(args.task))
-    make_scorer(options)  # a bad --oracle fails here, before the scene is built
+    scorer = make_scorer(options)  # a bad --oracle fails here, before the scene is built
     with OutputFolder.open(args.out, "plan") as folder:
         from pigi_sapien.cli.plan import plan_problem, report
 
-        result = plan_problem(config, args.seed, options, folder.staging)
+        result = plan_problem(config, args.seed, options, folder.staging, scorer)
         folder.commit()
     report(result, folder.path)
     return 0 if result.plan is not None else 1

@@ -77,9 +77,12 @@ def read_solution_skeleton(path: Path) -> tuple[tuple[str, ...], ...]:
     return tuple(tuple(t) for t in tuples)
 
 
-def plan_problem(config: TaskConfig, seed: int, options: PlanOptions, out: Path) -> TampResult[BoundPlan]:
-    """Sample the problem, plan it, and write the results into the (staging) folder `out`."""
-    scorer = make_scorer(options)
+def plan_problem(
+    config: TaskConfig, seed: int, options: PlanOptions, out: Path, scorer: Scorer | None = None
+) -> TampResult[BoundPlan]:
+    """Sample the problem, plan it, and write the results into the (staging) folder `out`. `scorer`:
+    one the caller already made from `options` (made here otherwise)."""
+    scorer = scorer if scorer is not None else make_scorer(options)
     realised = realise(config, seed)
     problem = problem_from_spec(realised.spec)
     ctx = Context.create(realised.built, seed)
