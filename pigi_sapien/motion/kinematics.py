@@ -41,7 +41,8 @@ class IKResult:
         return "ok"
 
 
-def _pose_error(a: sapien.Pose, b: sapien.Pose) -> tuple[float, float]:
+def pose_error(a: sapien.Pose, b: sapien.Pose) -> tuple[float, float]:
+    """Distance (metres) and rotation angle (radians) between two poses."""
     position = float(np.linalg.norm(np.asarray(a.p) - np.asarray(b.p)))
     dot = abs(float(np.dot(a.q, b.q)))
     return position, 2 * float(np.arccos(min(1.0, dot)))
@@ -86,7 +87,7 @@ def solve_ik(
         q, _, _ = planner.pinocchio_model.compute_IK_CLIK_JL(
             planner.move_group_link_id, goal, init, lo, hi, max_iter=CLIK_ITERATIONS, dt=CLIK_STEP
         )
-        position, angle = _pose_error(world.end_effector_pose(q), target)
+        position, angle = pose_error(world.end_effector_pose(q), target)
         if position > position_tolerance or angle > angle_tolerance:
             if best.reason == "unreachable":
                 best.error = min(best.error, position)

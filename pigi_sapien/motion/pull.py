@@ -18,9 +18,9 @@ from pigi_sapien.motion.collision_world import Collision
 from pigi_sapien.motion.context import Context
 from pigi_sapien.motion.fingers import closing_width, hull_surface, open_for, with_fingers
 from pigi_sapien.motion.grasps import frame, offset
-from pigi_sapien.motion.kinematics import IKResult, solve_ik
+from pigi_sapien.motion.kinematics import IKResult, pose_error, solve_ik
 from pigi_sapien.motion.paths import plan_path, straight_path
-from pigi_sapien.motion.results import Binding, Failure, Segment
+from pigi_sapien.motion.results import Binding, Failure, HandCheck, Segment
 from pigi_sapien.motion.samplers import free_seed
 from pigi_sapien.robot.fetch import ARM_JOINTS
 from pigi_sapien.world.builder import TIMESTEP
@@ -38,6 +38,8 @@ HOLD_TOLERANCE = 0.03  # radians a released door may drift
 HANDLE_TOLERANCE = 0.002  # metres
 HANDLE_ANGLE_TOLERANCE = 0.03  # radians
 HANDLE_PLAY = 0.0015  # metres
+FOLLOW_CHECKS = 8  # configurations checked on the hand between two arc solutions
+FOLLOW_DEPTH = 3  # times the angle between two arc solutions may be halved to keep the hand on the handle
 HANDLE_REACH = 0.1  # metres from the handle point within which protruding parts count as the handle
 DOOR_CLEARANCE = 0.005  # metres between the fingertips and the door's outer face
 RELEASE = 0.06  # metres the gripper backs off the handle after the pull
@@ -149,29 +151,78 @@ def _handle_ik(ctx: Context, door: DoorFrame, target: sapien.Pose, seed: np.ndar
     )
 
 
+def on_handle(ctx: Context, door: DoorFrame, grasp: sapien.Pose, start: float) -> HandCheck:
+    """Whether a configuration keeps the gripper on the handle (within the IK tolerances of the grasp carried
+    along with the door) at a door angle: between two arc solutions, and along a blend, the hand must not
+    leave the handle, since contact with the held door is tolerated and would not catch it."""
+
+    def check(q: np.ndarray, angle: float) -> bool:
+        target = door.carry(grasp, start, angle)
+        position, turn = pose_error(ctx.world.end_effector_pose(q), target)
+        return position <= HANDLE_TOLERANCE and turn <= HANDLE_ANGLE_TOLERANCE
+
+    return check
+
+
+ArcPoint = tuple[float, np.ndarray]  # (door angle, configuration)
+
+
+def _follow(
+    ctx: Context, door: DoorFrame, held: HandleGrasp, start: float, a: ArcPoint, b: ArcPoint
+) -> list[ArcPoint] | IKResult:
+    """Arc configurations after `a` up to `b` (angle, q) such that the joint interpolation between each
+    two keeps the hand on the handle: where it does not (IK solutions that differ in the arm's redundant
+    motion swing the hand off the handle between them), IK is solved again halfway, up to FOLLOW_DEPTH
+    times. The straight motion between each two is collision-checked with the door at the later angle."""
+    check = on_handle(ctx, door, held.grasp, start)
+    fractions = np.linspace(0.0, 1.0, FOLLOW_CHECKS + 2)[1:-1]
+    out: list[ArcPoint] = []
+    pending = [(a, b, 0)]
+    while pending:
+        (a0, q0), (a1, q1), depth = pending.pop()
+        if all(check(q0 + f * (q1 - q0), a0 + f * (a1 - a0)) for f in fractions):
+            _set_door(ctx, door, a1)
+            between, hits = straight_path(ctx.world, q0, q1, tolerate=_holding(door))
+            if between is None:
+                return IKResult(None, "collision", hits)
+            out.append((a1, q1))
+            continue
+        if depth == FOLLOW_DEPTH:
+            return IKResult(None, "unreachable", error=0.0)  # the arm cannot follow the handle smoothly here
+        middle = (a0 + a1) / 2
+        _set_door(ctx, door, middle)
+        result = _handle_ik(ctx, door, door.carry(held.grasp, start, middle), (q0 + q1) / 2, tries=1)
+        if result.q is None:
+            return result
+        # Depth first, earlier half first: `out` grows in arc order.
+        pending += [((middle, result.q), (a1, q1), depth + 1), ((a0, q0), (middle, result.q), depth + 1)]
+    return out
+
+
 def _arc(
     ctx: Context, door: DoorFrame, held: HandleGrasp, seed: np.ndarray, start: float, goal: float
-) -> tuple[np.ndarray | None, IKResult | None]:
-    """Joint path following the handle from `start` to `goal` (the door moved along); None and why."""
+) -> tuple[np.ndarray, np.ndarray] | IKResult:
+    """Joint path following the handle from `start` to `goal` (the door moved along) and the door's
+    angle at each configuration; or why not."""
     steps = max(2, math.ceil(abs(goal - start) / ARC_STEP) + 1)
-    path = [seed]
+    path: list[ArcPoint] = [(start, seed)]
     for angle in np.linspace(start, goal, steps)[1:]:
         _set_door(ctx, door, float(angle))
         blocked = ctx.world.object_collisions(door.name)
         if blocked:
             # The door itself would swing into something: no arm motion can fix that.
-            return None, IKResult(None, "collision", [Collision(door.name, b) for b in blocked])
-        result = _handle_ik(ctx, door, door.carry(held.grasp, start, float(angle)), path[-1], tries=3)
+            return IKResult(None, "collision", [Collision(door.name, b) for b in blocked])
+        last = path[-1][1]
+        result = _handle_ik(ctx, door, door.carry(held.grasp, start, float(angle)), last, tries=3)
         if result.q is None:
-            return None, result
-        if np.max(np.abs(result.q - path[-1])) > 0.6:
-            return None, IKResult(None, "unreachable", error=0.0)  # a jump: the arm would flip mid-pull
-        # Between two solutions the arm moves too: check that motion, with the door at the new angle.
-        between, hits = straight_path(ctx.world, path[-1], result.q, tolerate=_holding(door))
-        if between is None:
-            return None, IKResult(None, "collision", hits)
-        path.append(result.q)
-    return np.array(path), None
+            return result
+        if np.max(np.abs(result.q - last)) > 0.6:
+            return IKResult(None, "unreachable", error=0.0)  # a jump: the arm would flip mid-pull
+        followed = _follow(ctx, door, held, start, path[-1], (float(angle), result.q))
+        if isinstance(followed, IKResult):
+            return followed
+        path += followed
+    return np.array([q for _, q in path]), np.array([angle for angle, _ in path])
 
 
 def _sweep_blockers(ctx: Context, door: DoorFrame, start: float, goal: float) -> list[str]:
@@ -238,13 +289,14 @@ def bind_pull(ctx: Context, fridge: str, door_name: str, samples: int = 10) -> B
             continue
         gripping = with_fingers(names, at.q, fitted.closed)
         close = straight_path(ctx.world, at.q, gripping, tolerate=_holding(door))[0]
-        arc, why = _arc(ctx, door, fitted, gripping, start, goal) if close is not None else (None, None)
-        if arc is None:
+        followed = _arc(ctx, door, fitted, gripping, start, goal) if close is not None else None
+        if not isinstance(followed, tuple):
             _set_door(ctx, door, start)
-            if why is not None:
-                failures.append(why)
+            if followed is not None:
+                failures.append(followed)
             causes["no motion plan"] = causes.get("no motion plan", 0) + (close is None)
             continue
+        arc, angles = followed
         opened = with_fingers(names, arc[-1], fitted.opening)
         release = straight_path(ctx.world, arc[-1], opened, tolerate=_holding(door))[0]
         away = solve_ik(
@@ -294,9 +346,10 @@ def bind_pull(ctx: Context, fridge: str, door_name: str, samples: int = 10) -> B
                     "pull",
                     arc,
                     door=(fridge, door.door.joint, start, goal),
-                    door_angles=np.linspace(start, goal, len(arc)),  # the angle each arc IK solved at
+                    door_angles=angles,  # the angle each arc IK solved at
                     state=closed_door,
                     tolerate=door.name,
+                    keep=on_handle(ctx, door, fitted.grasp, start),
                 ),
                 Segment("release", release),
                 Segment("retreat", retreat, state=opened_door),

@@ -1,12 +1,14 @@
 """What binding an action yields: path segments for the solution, bound values, or a named failure."""
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from pigi_sapien.motion.context import Snapshot
 from pigi_sapien.motion.kinematics import IKResult
+
+HandCheck = Callable[[np.ndarray, float], bool]  # (configuration, door angle) -> the hand is where it must be
 
 
 @dataclass
@@ -20,6 +22,7 @@ class Segment:
     state: "Snapshot | None" = None
     ignore_held: bool = False  # the held food may touch things (lifting it off its support)
     tolerate: str | None = None  # a door the hand may touch (it holds its handle)
+    keep: HandCheck | None = None  # what a blend must also keep (a pull: the hand on the handle)
 
 
 @dataclass

@@ -73,9 +73,12 @@ def _blend_check(ctx: Context, segment: Segment) -> BlendCheck:
             assert door is not None
             art = ctx.built.articulations[door[0]]
             qd = art.get_qpos()
-            qd[door_index] = float(np.interp(w, np.arange(len(segment.door_angles)), segment.door_angles))
+            angle = float(np.interp(w, np.arange(len(segment.door_angles)), segment.door_angles))
+            qd[door_index] = angle
             ctx.set_articulation(door[0], qd)
             world.sync_object(door[0])
+            if segment.keep is not None and not segment.keep(q, angle):
+                return False  # the blend would take the hand off the handle it pulls
         hits = world.collisions(q, ignore_held=segment.ignore_held)
         return not [c for c in hits if not (c.obstacle == segment.tolerate and c.robot_link in HAND_LINKS)]
 

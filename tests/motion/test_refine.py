@@ -11,7 +11,7 @@ from pigi_sapien.domain.extract import problem_from_spec
 from pigi_sapien.motion.context import Context
 from pigi_sapien.motion.pick import bind_pick
 from pigi_sapien.motion.place import bind_place
-from pigi_sapien.motion.pull import DoorFrame, bind_pull
+from pigi_sapien.motion.pull import HANDLE_TOLERANCE, DoorFrame, bind_pull
 from pigi_sapien.motion.refine import BoundPlan, Budget, RefineFailure, sample_plan
 from pigi_sapien.motion.results import Binding, Failure
 from pigi_sapien.motion.solution import time_plan
@@ -51,6 +51,21 @@ def test_closed_door_skeleton_fails_and_the_door_skeleton_binds() -> None:
     kinds = [s.kind for s in timed]
     # The gripper opens, the robot moves, approaches, closes on the handle, pulls, lets go and backs off.
     assert kinds[:7] == ["open", "move", "approach", "close", "pull", "release", "retreat"]
+    # Between the arc's IK solutions too, the hand stays on the handle: in the door's frame the gripper
+    # keeps its grasp within the two solutions' IK tolerances (not only at the solutions).
+    pull = next(s for s in bound.segments if s.kind == "pull")
+    assert pull.door_angles is not None
+
+    def in_door(q: np.ndarray, angle: float) -> np.ndarray:
+        gripper = ctx.world.end_effector_pose(q).to_transformation_matrix()
+        return (np.linalg.inv(door.motion(angle)) @ gripper)[:3, 3]
+
+    grasp = in_door(pull.path[0], pull.door_angles[0])
+    for k in range(len(pull.path) - 1):
+        for f in np.linspace(0.0, 1.0, 9):
+            q = pull.path[k] + f * (pull.path[k + 1] - pull.path[k])
+            angle = pull.door_angles[k] + f * (pull.door_angles[k + 1] - pull.door_angles[k])
+            assert np.linalg.norm(in_door(q, angle) - grasp) < 2 * HANDLE_TOLERANCE
 
 
 def test_placing_into_a_closed_fridge_hits_its_door_and_reach_is_geometric() -> None:
