@@ -38,7 +38,7 @@ HOLD_TOLERANCE = 0.03  # radians a released door may drift
 HANDLE_TOLERANCE = 0.002  # metres
 HANDLE_ANGLE_TOLERANCE = 0.03  # radians
 HANDLE_PLAY = 0.0015  # metres
-FOLLOW_CHECKS = 8  # configurations checked on the hand between two arc solutions
+FOLLOW_CHECKS = 3  # configurations checked on the hand between two arc solutions (the error is smooth)
 FOLLOW_DEPTH = 3  # times the angle between two arc solutions may be halved to keep the hand on the handle
 HANDLE_REACH = 0.1  # metres from the handle point within which protruding parts count as the handle
 DOOR_CLEARANCE = 0.005  # metres between the fingertips and the door's outer face
@@ -156,8 +156,10 @@ def on_handle(ctx: Context, door: DoorFrame, grasp: sapien.Pose, start: float) -
     along with the door) at a door angle: between two arc solutions, and along a blend, the hand must not
     leave the handle, since contact with the held door is tolerated and would not catch it."""
 
+    on_door = np.linalg.inv(door.motion(start)) @ grasp.to_transformation_matrix()  # the grasp in the door's frame
+
     def check(q: np.ndarray, angle: float) -> bool:
-        target = door.carry(grasp, start, angle)
+        target = sapien.Pose(door.motion(angle) @ on_door)
         position, turn = pose_error(ctx.world.end_effector_pose(q), target)
         return position <= HANDLE_TOLERANCE and turn <= HANDLE_ANGLE_TOLERANCE
 
@@ -181,7 +183,8 @@ def _follow(
     while pending:
         (a0, q0), (a1, q1), depth = pending.pop()
         if all(check(q0 + f * (q1 - q0), a0 + f * (a1 - a0)) for f in fractions):
-            _set_door(ctx, door, a1)
+            if depth > 0 or out:
+                _set_door(ctx, door, a1)  # a halving moved the door; else `_arc` left it at a1
             between, hits = straight_path(ctx.world, q0, q1, tolerate=_holding(door))
             if between is None:
                 return IKResult(None, "collision", hits)
