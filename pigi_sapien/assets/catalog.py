@@ -90,8 +90,8 @@ def _read_listing(root: Path, listing: Path) -> tuple[CatalogEntry, ...]:
             measure, target = size.get("measure", "none"), float(size.get("target", 1.0))
         except (AttributeError, TypeError, ValueError):
             raise AssetError(f"{where}: field 'size' must be {{measure, target}}") from None
-        if measure not in ("height", "longest", "none") or not 0 < target < 100:
-            raise AssetError(f"{where}: field 'size' needs measure height|longest|none and a target in metres")
+        if measure not in ("height", "longest", "none", "fridge") or not 0 < target < 100:
+            raise AssetError(f"{where}: field 'size' needs measure height|longest|none|fridge and a target in metres")
         rule = SizeRule(measure, target)
         entries.append(CatalogEntry(root, item["key"], item["kind"], item["name"], item["split"], rule))
     return tuple(entries)

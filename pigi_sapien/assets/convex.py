@@ -18,11 +18,16 @@ import numpy as np
 import trimesh
 
 from pigi_sapien.assets.partnet import PartNetModel
+from pigi_sapien.assets.relief import relief_boxes, relief_map
 from pigi_sapien.assets.urdf import Geometry, Origin, joint_xml
 from pigi_sapien.paths import cache_dir
 
-METHOD_VERSION = "voxbox-v2"
-VOXELS_ALONG_LONGEST_SIDE = 40
+METHOD_VERSION = "voxbox-relief-v2"
+VOXEL = 0.012  # metres: the hollow decomposition's wall thickness, whatever the model's size
+MAX_VOXELS = 120  # voxels along a hollow part's longest side at most (coarser for very large parts)
+RELIEF_CELL = 0.005  # metres across a door between the rays of its relief map
+RELIEF_STEP = 0.002  # metres: relief heights are rounded outward to this
+RELIEF_THICKNESS = 0.004  # metres: the thinnest relief box (a pane of glass)
 
 
 def _is_convex(mesh: trimesh.Trimesh) -> bool:
@@ -53,9 +58,10 @@ def greedy_boxes(occupied: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
     return boxes
 
 
-def voxel_boxes(mesh: trimesh.Trimesh) -> list[trimesh.Trimesh]:
-    """Boxes covering a (possibly open, thin-walled) surface mesh, one voxel thick at least."""
-    pitch = float(max(mesh.extents)) / VOXELS_ALONG_LONGEST_SIDE
+def voxel_boxes(mesh: trimesh.Trimesh, scale: float) -> list[trimesh.Trimesh]:
+    """Boxes covering a (possibly open, thin-walled) surface mesh, one voxel thick at least (`scale`:
+    metres per model unit, so walls are VOXEL thick in the scene)."""
+    pitch = max(VOXEL / scale, float(max(mesh.extents)) / MAX_VOXELS)
     grid = trimesh.voxel.creation.voxelize(mesh, pitch)
     origin = grid.transform[:3, 3] - pitch / 2  # centre of voxel (0,0,0) minus half a voxel
     out = []
@@ -71,24 +77,36 @@ def voxel_boxes(mesh: trimesh.Trimesh) -> list[trimesh.Trimesh]:
     return out
 
 
-def collision_pieces(model: PartNetModel, link: str, hollow: bool) -> list[trimesh.Trimesh]:
-    """Convex pieces of one link, in the link's frame."""
+def collision_pieces(
+    model: PartNetModel, link: str, hollow: bool, scale: float, normal: np.ndarray | None = None
+) -> list[trimesh.Trimesh]:
+    """Convex pieces of one link, in the link's frame (`scale`: metres per model unit). With `normal` (a
+    door's outward normal in the link's frame) a part that is not convex follows its relief
+    (`assets/relief.py`), so a handle in a recess keeps the recess around it."""
     pieces: list[trimesh.Trimesh] = []
     concave: list[trimesh.Trimesh] = []
     for _, mesh in model.link_meshes[link]:
-        if _is_convex(mesh) or not hollow:
+        if _is_convex(mesh) or not (hollow or normal is not None):
             pieces.append(mesh.convex_hull)
+        elif normal is not None:
+            relief = relief_map([mesh], normal, RELIEF_CELL / scale)
+            pieces += relief_boxes(relief, RELIEF_STEP / scale, RELIEF_THICKNESS / scale)
         else:
             concave.append(mesh)
     if concave:
-        pieces += voxel_boxes(trimesh.util.concatenate(concave))
+        pieces += voxel_boxes(trimesh.util.concatenate(concave), scale)
     return pieces
 
 
-def _model_hash(model: PartNetModel, hollow_links: tuple[str, ...]) -> str:
+Normals = dict[str, tuple[float, float, float]]  # door link -> its outward normal in the link's frame
+
+
+def _model_hash(model: PartNetModel, hollow_links: tuple[str, ...], scale: float, normals: Normals) -> str:
     h = hashlib.sha1(METHOD_VERSION.encode())
     h.update(model.urdf.path.read_bytes())
     h.update(",".join(hollow_links).encode())
+    h.update(f"{scale:.6g}".encode())
+    h.update(repr(sorted((k, tuple(round(x, 6) for x in v)) for k, v in normals.items())).encode())
     for link in model.urdf.links:
         for geometry in link.collisions or link.visuals:
             if geometry.kind == "mesh":
@@ -111,9 +129,17 @@ def _geometry_xml(tag: str, geometry: Geometry, mesh_file: str, origin: Origin) 
     return [f"<{tag}{name}>", f'<origin xyz="{xyz}" rpy="{rpy}"/>', f"<geometry>{shape}</geometry>", f"</{tag}>"]
 
 
-def simulation_urdf(model: PartNetModel, hollow_links: tuple[str, ...]) -> Path:
-    """A URDF whose visuals are the model's own and whose collisions are convex pieces (cached)."""
-    key = _model_hash(model, hollow_links)
+def _normal(normals: Normals, link: str) -> np.ndarray | None:
+    return np.array(normals[link]) if link in normals else None
+
+
+def simulation_urdf(
+    model: PartNetModel, hollow_links: tuple[str, ...], scale: float, normals: Normals | None = None
+) -> Path:
+    """A URDF whose visuals are the model's own and whose collisions are convex pieces (cached); `scale`
+    is the metres per model unit the scene will load it at, `normals` the doors' outward normals."""
+    normals = normals or {}
+    key = _model_hash(model, hollow_links, scale, normals)
     out_dir = cache_dir() / "collision" / f"{model.category}_{model.model_id}_{key}"
     urdf_path = out_dir / "simulation.urdf"
     if urdf_path.is_file():
@@ -127,7 +153,9 @@ def simulation_urdf(model: PartNetModel, hollow_links: tuple[str, ...]) -> Path:
             mesh_file = str(model.mesh_path(geometry)) if geometry.kind == "mesh" else ""
             lines += _geometry_xml("visual", geometry, mesh_file, geometry.origin)
         if model.link_meshes[link.name]:
-            for i, piece in enumerate(collision_pieces(model, link.name, link.name in hollow_links)):
+            for i, piece in enumerate(
+                collision_pieces(model, link.name, link.name in hollow_links, scale, _normal(normals, link.name))
+            ):
                 name = f"{link.name}_piece{i}.obj"
                 piece.export(tmp / name)
                 lines += _geometry_xml("collision", Geometry("mesh", name), name, Origin())

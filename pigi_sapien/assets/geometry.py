@@ -11,9 +11,12 @@ from dataclasses import dataclass
 import numpy as np
 import trimesh
 
+from pigi_sapien.assets.fridge_size import class_of_height, classify, roomier
+from pigi_sapien.assets.handles import HandleFinding, find_handle
 from pigi_sapien.assets.kinds import DEFAULT_SIZE, SizeRule, kind_of
 from pigi_sapien.assets.partnet import PartNetModel
 from pigi_sapien.assets.resting import resting_rotation
+from pigi_sapien.assets.spaces import find_compartments, placed_pieces
 from pigi_sapien.errors import AssetError
 
 Vec3 = tuple[float, float, float]
@@ -56,6 +59,9 @@ class Door:
     closed: float  # the joint value at which the door is shut
     open_sign: int  # +1 if increasing the joint value swings the door outward
     handle: Vec3  # grasp point on the handle, door closed
+    handle_part: str = ""  # the mesh part that is the handle; "" when it has none a gripper could hold
+    handle_note: str = ""  # how the handle was found, or why there is none (`assets/handles.py`)
+    handle_box: Box | None = None  # across the door: what the handle covers; along it: surface to top
 
     @property
     def open_limit(self) -> float:
@@ -100,6 +106,9 @@ class ModelGeometry:
     # hull, and the bounds of the model so rotated (`assets/resting.py`). Identity for fixed models.
     rest: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
     rest_bounds: Box | None = None
+    # Each door link's outward normal in its own frame: its collision pieces follow its relief.
+    door_normals: tuple[tuple[str, Vec3], ...] = ()
+    fridge_class: str = ""  # fridges: "mini" (stands on a table) or "full" (on the floor), `assets/fridge_size.py`
 
 
 def compute_scale(bounds_size: np.ndarray, rule: SizeRule) -> float:
@@ -164,14 +173,6 @@ def _closed_doors(model: PartNetModel, door_links: list[str], q0: dict[str, floa
     return q
 
 
-def _ray_distance(mesh: trimesh.Trimesh, origin: np.ndarray, direction: np.ndarray) -> float:
-    intersector = trimesh.ray.ray_triangle.RayMeshIntersector(mesh)
-    locations, _, _ = intersector.intersects_location(origin[None], direction[None], multiple_hits=True)
-    if len(locations) == 0:
-        return math.inf
-    return float(np.min(np.linalg.norm(locations - origin, axis=1)))
-
-
 def _snap_horizontal(v: np.ndarray) -> np.ndarray:
     axis = int(np.argmax(np.abs(v[:2])))
     out = np.zeros(3)
@@ -179,17 +180,19 @@ def _snap_horizontal(v: np.ndarray) -> np.ndarray:
     return out
 
 
-def _doors(
-    model: PartNetModel, body: trimesh.Trimesh, qclosed: dict[str, float]
-) -> tuple[list[Door], np.ndarray | None]:
+def _front(model: PartNetModel, body: trimesh.Trimesh, qclosed: dict[str, float]) -> np.ndarray | None:
+    """The doors' outward direction: from the body's centre to the doors', snapped to a horizontal axis."""
     door_links = _door_links(model)
     if not door_links:
-        return [], None
+        return None
+    centres = [model.links_mesh(rigid_group(model, link), qclosed).bounds.mean(axis=0) for link in door_links]
+    return _snap_horizontal(np.mean(centres, axis=0) - body.bounds.mean(axis=0))
+
+
+def _doors(model: PartNetModel, qclosed: dict[str, float], front: np.ndarray, scale: float) -> list[Door]:
+    door_links = _door_links(model)
     poses = model.urdf.link_poses(qclosed)
-    body_center = body.bounds.mean(axis=0)
     door_meshes = {link: model.links_mesh(rigid_group(model, link), qclosed) for link in door_links}
-    mean_door = np.mean([m.bounds.mean(axis=0) for m in door_meshes.values()], axis=0)
-    front = _snap_horizontal(mean_door - body_center)
     doors = []
     for link in door_links:
         joint = model.urdf.parent_joint(link)
@@ -199,6 +202,7 @@ def _doors(
         hinge_axis = frame[:3, :3] @ np.array(joint.axis)
         hinge_axis /= np.linalg.norm(hinge_axis)
         closed = qclosed[joint.name]
+        handle = _handle(model, link, qclosed, hinge_point, hinge_axis, front, scale)
         # Which way is outward: the direction in which a small swing moves the door's centroid forward.
         centroid = door_meshes[link].bounds.mean(axis=0)
         best_sign, best_gain = 1, -math.inf
@@ -221,117 +225,59 @@ def _doors(
                 joint.upper,
                 closed,
                 best_sign,
-                _vec(_handle_point(model, link, qclosed, hinge_point, hinge_axis, front)),
+                _vec(handle.point),
+                handle.part,
+                handle.note,
+                Box(_vec(handle.lo), _vec(handle.hi)),
             )
         )
     # Name doors in order along the front, so door1 is the leftmost seen from outside.
     lateral = np.cross(np.array([0.0, 0.0, 1.0]), front)
     order = sorted(doors, key=lambda d: (-float(np.dot(d.handle, lateral)), -d.handle[2]))
-    named = [dataclasses.replace(d, name=f"door{i + 1}") for i, d in enumerate(order)]
-    return named, front
+    return [dataclasses.replace(d, name=f"door{i + 1}") for i, d in enumerate(order)]
 
 
-def _handle_point(
+def _handle(
     model: PartNetModel,
     link: str,
     qclosed: dict[str, float],
     hinge_point: np.ndarray,
     hinge_axis: np.ndarray,
     front: np.ndarray,
-) -> np.ndarray:
+    scale: float,
+) -> HandleFinding:
     poses = model.urdf.link_poses(qclosed)
-    group = rigid_group(model, link)
-    handle_parts = [
-        m.copy().apply_transform(poses[g])
-        for g in group
-        for name, m in model.link_meshes[g]
-        if "handle" in name.lower() or "handle" in g.lower()
+    parts = [
+        (name, m.copy().apply_transform(poses[g])) for g in rigid_group(model, link) for name, m in model.link_meshes[g]
     ]
-    if handle_parts:
-        handle = trimesh.util.concatenate(handle_parts)
-        # Grasp the handle at its centre, on its outer face.
-        point = handle.bounds.mean(axis=0)
-        point = point + front * (float(np.max(handle.vertices @ front)) - float(point @ front))
-        return point
-    # No labelled handle: the door's edge farthest from the hinge, at mid height, on the outer face.
-    vertices = model.links_mesh(group, qclosed).vertices
-    rel = vertices - hinge_point
-    radial = rel - np.outer(rel @ hinge_axis, hinge_axis)
-    dist = np.linalg.norm(radial, axis=1)
-    far = vertices[dist >= 0.9 * dist.max()]
-    point = far.mean(axis=0)
-    point = point + front * (float(np.max(vertices @ front)) - float(point @ front))
-    return point
+    return find_handle(parts, hinge_point, hinge_axis, front, scale)
+
+
+def door_normals(
+    model: PartNetModel, doors: list[Door], qclosed: dict[str, float], front: np.ndarray
+) -> tuple[tuple[str, Vec3], ...]:
+    """The outward normal of each door's links (the door and parts fixed to it), in each link's frame."""
+    poses = model.urdf.link_poses(qclosed)
+    return tuple((g, _vec(poses[g][:3, :3].T @ front)) for d in doors for g in rigid_group(model, d.link))
 
 
 def _spaces(
-    body: trimesh.Trimesh, body_link: str, doors: list[Door], front: np.ndarray, door_boxes: dict[str, np.ndarray]
-) -> list[Space]:
-    lo, hi = body.bounds
-    hi - lo
-    depth_axis = int(np.argmax(np.abs(front)))
-    spaces: list[Space] = []
-    for door in doors:
-        dlo, dhi = door_boxes[door.name]
-        for vfrac in (0.5, 0.25, 0.75):  # a shelf at mid height splits a door's cavity in two
-            best = _space_box(body, door, dlo, dhi, vfrac, depth_axis, front, lo, hi)
-            if best is not None:
-                _merge_space(spaces, best, door.name, body_link)
-    return spaces
-
-
-def _merge_space(spaces: list[Space], box: Box, door: str, body_link: str) -> None:
-    for i, other in enumerate(spaces):
-        if other.box.iou(box) > 0.6:
-            if door not in other.doors:
-                spaces[i] = Space(other.name, other.link, other.box, (*other.doors, door))
-            return
-    spaces.append(Space(f"space{len(spaces) + 1}", body_link, box, (door,)))
-
-
-def _space_box(
-    body: trimesh.Trimesh,
-    door: Door,
-    dlo: np.ndarray,
-    dhi: np.ndarray,
-    vfrac: float,
-    depth_axis: int,
+    model: PartNetModel,
+    body_links: list[str],
+    doors: list[Door],
+    qclosed: dict[str, float],
     front: np.ndarray,
-    lo: np.ndarray,
-    hi: np.ndarray,
-) -> Box | None:
-    """The free box around a seed behind the door, found by casting rays along the six axes."""
-    size = hi - lo
-    best: Box | None = None
-    for frac in (0.5, 0.35, 0.65):
-        seed = (dlo + dhi) / 2
-        seed[2] = dlo[2] + vfrac * (dhi[2] - dlo[2])
-        seed[depth_axis] = lo[depth_axis] + frac * size[depth_axis]
-        box_lo, box_hi = seed.copy(), seed.copy()
-        ok = True
-        for axis in range(3):
-            for sign in (-1, 1):
-                direction = np.zeros(3)
-                direction[axis] = sign
-                d = _ray_distance(body, seed, direction)
-                bound = (hi[axis] - seed[axis]) if sign > 0 else (seed[axis] - lo[axis])
-                if math.isinf(d):
-                    # Escaped through the opening (only along the front): the body's face bounds it.
-                    if axis != depth_axis or sign != np.sign(front[depth_axis]):
-                        ok = False
-                    d = bound
-                d = min(d, bound)
-                if sign > 0:
-                    box_hi[axis] = seed[axis] + d
-                else:
-                    box_lo[axis] = seed[axis] - d
-        if not ok or np.any(box_hi - box_lo < 0.08 * size):
-            continue
-        margin = 0.01 * size
-        candidate = Box(_vec(box_lo + margin), _vec(box_hi - margin))
-        if best is None or np.prod(candidate.size) > np.prod(best.size):
-            best = candidate
-    return best
+    scale: float,
+) -> list[Space]:
+    """One space per compartment that the body's and the shut doors' collision pieces enclose."""
+    poses = model.urdf.link_poses(qclosed)
+    normals = dict(door_normals(model, doors, qclosed, front))
+    body = placed_pieces(model, body_links, poses, True, scale, normals)
+    door_pieces = {
+        d.name: placed_pieces(model, rigid_group(model, d.link), poses, False, scale, normals) for d in doors
+    }
+    found = find_compartments(body, door_pieces, front, scale)
+    return [Space(f"space{i + 1}", body_links[0], Box(_vec(c.lo), _vec(c.hi)), c.doors) for i, c in enumerate(found)]
 
 
 def _top_surfaces(model: PartNetModel, links: list[str], qclosed: dict[str, float]) -> list[Surface]:
@@ -384,6 +330,9 @@ def _scaled(obj: object, s: float) -> object:
             obj.closed,
             obj.open_sign,
             _vec(np.array(obj.handle) * s),
+            obj.handle_part,
+            obj.handle_note,
+            _scaled(obj.handle_box, s) if obj.handle_box is not None else None,  # type: ignore[arg-type]
         )
     if isinstance(obj, Space):
         return Space(obj.name, obj.link, _scaled(obj.box, s), obj.doors)  # type: ignore[arg-type]
@@ -392,6 +341,25 @@ def _scaled(obj: object, s: float) -> object:
             obj.name, obj.link, (obj.lo[0] * s, obj.lo[1] * s), (obj.hi[0] * s, obj.hi[1] * s), obj.z * s, obj.space
         )
     raise TypeError(obj)
+
+
+def _fridge_scale(whole: trimesh.Trimesh, front: np.ndarray | None, rule: SizeRule, scale: float) -> tuple[str, float]:
+    """A fridge's class and scale: from its proportions (`SizeRule("fridge")`), else by the rule's scale."""
+    size = whole.bounds[1] - whole.bounds[0]
+    if rule.measure != "fridge" or front is None:
+        return class_of_height(float(size[2]) * scale), scale
+    depth = int(np.argmax(np.abs(front)))
+    width = 1 - depth  # the other horizontal axis
+    return classify(np.array([size[width], size[depth], size[2]]))
+
+
+def _roomier(spaces: list[Space], whole: trimesh.Trimesh, fridge_class: str, scale: float) -> float | None:
+    if not spaces or fridge_class not in ("mini", "full"):
+        return None
+    across = max(float(min(s.box.size[:2])) for s in spaces) * scale
+    high = max(float(s.box.size[2]) for s in spaces) * scale
+    height = float(whole.bounds[1][2] - whole.bounds[0][2]) * scale
+    return roomier(scale, height, fridge_class, (across, high))  # type: ignore[arg-type]
 
 
 def derive_geometry(model: PartNetModel, size: SizeRule | None = None) -> ModelGeometry:
@@ -407,6 +375,7 @@ def derive_geometry(model: PartNetModel, size: SizeRule | None = None) -> ModelG
     surfaces: list[Surface] = []
     front: np.ndarray | None = None
     body_links: list[str] = []
+    fridge_class = ""
     if kind == "fridge":
         qclosed = _closed_doors(model, _door_links(model), qclosed)
         whole = model.links_mesh(links, qclosed)
@@ -414,14 +383,18 @@ def derive_geometry(model: PartNetModel, size: SizeRule | None = None) -> ModelG
         door_set = {g for d in _door_links(model) for g in rigid_group(model, d)}
         body_links = [link for link in links if link not in door_set]
         body = model.links_mesh(body_links, qclosed)
-        doors, front = _doors(model, body, qclosed)
-        if front is not None:
-            door_boxes = {d.name: model.links_mesh(rigid_group(model, d.link), qclosed).bounds for d in doors}
-            spaces = _spaces(body, body_links[0], doors, front, door_boxes)
+        front = _front(model, body, qclosed)
+        fridge_class, scale = _fridge_scale(whole, front, rule, scale)
+        while front is not None:
+            doors = _doors(model, qclosed, front, scale)
+            spaces = _spaces(model, body_links, doors, qclosed, front, scale)
+            bigger = _roomier(spaces, whole, fridge_class, scale) if rule.measure == "fridge" else None
+            if bigger is None:
+                break
+            scale = bigger  # spaces depend on the scale (walls are VOXEL thick in metres): derive again
         for space in spaces:
             b = space.box
-            # The floor keeps the space's margin above the visual floor: the body's voxel collision pieces
-            # can stand higher than the visual mesh (issue 10 derives spaces from the pieces themselves).
+            # The floor is the top of the collision pieces under the space (plus its margin).
             surfaces.append(
                 Surface(f"{space.name}_floor", space.link, (b.lo[0], b.lo[1]), (b.hi[0], b.hi[1]), b.lo[2], space.name)
             )
@@ -445,6 +418,8 @@ def derive_geometry(model: PartNetModel, size: SizeRule | None = None) -> ModelG
         spaces=tuple(_scaled(s, scale) for s in spaces),  # type: ignore[misc]
         surfaces=tuple(_scaled(s, scale) for s in surfaces),  # type: ignore[misc]
         body_links=tuple(body_links if kind == "fridge" else ()),
+        door_normals=door_normals(model, doors, qclosed, front) if front is not None else (),
+        fridge_class=fridge_class,
         rest=rest,
         rest_bounds=_scaled(rest_bounds, scale),  # type: ignore[arg-type]
     )

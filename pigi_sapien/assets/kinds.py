@@ -11,14 +11,14 @@ KINDS: tuple[Kind, ...] = ("fridge", "food", "table", "stapler", "bottle")
 class SizeRule:
     """Uniform scale that makes `measure` of the closed model's bounding box equal `target` metres."""
 
-    measure: Literal["height", "longest", "none"]
+    measure: Literal["height", "longest", "none", "fridge"]  # "fridge": by class, `assets/fridge_size.py`
     target: float = 1.0
 
 
 # Heights and lengths of the real objects the paper's kitchens hold; PartNet-Mobility models come in
 # arbitrary units (food in authoring units), so every model is normalised by its bounding box.
 DEFAULT_SIZE: dict[Kind, SizeRule] = {
-    "fridge": SizeRule("height", 0.55),
+    "fridge": SizeRule("fridge"),
     "food": SizeRule("longest", 0.085),
     "table": SizeRule("none"),  # generated at true size
     "stapler": SizeRule("longest", 0.16),

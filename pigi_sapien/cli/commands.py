@@ -123,9 +123,40 @@ def cmd_assets(args: argparse.Namespace) -> int:
             folder.commit()
         print(f"generated {len(catalog['models'])} models into {folder.path}")  # type: ignore[arg-type]
         return 0
+    if args.action == "check":
+        return _check_assets(args)
     if args.root is not None and not args.root.strip():
         raise PigiError("--root is empty")
     root = Path(args.root).expanduser().absolute() if args.root is not None else PARTNET_ASSETS_DIR
     for entry in load_catalog(root):
         print(f"{entry.key:40s} {entry.kind:8s} {entry.name:10s} {entry.split}")
     return 0
+
+
+def _check_assets(args: argparse.Namespace) -> int:
+    """`pigi assets check ROOT [MODEL...]`: every model named (or all) is checked; exit 1 if one cannot be
+    planned with."""
+    import dataclasses
+    import json
+
+    from pigi_sapien.assets.catalog import find_entry, load_catalog
+    from pigi_sapien.motion.model_check import check_model, format_report
+
+    if not args.root.strip():
+        raise PigiError("ROOT is empty")
+    root = Path(args.root).expanduser().absolute()
+    entries = [find_entry(root, key) for key in args.models] if args.models else list(load_catalog(root))
+    if not entries:
+        raise PigiError(f"{root}: no models of the kinds pigi uses")
+    reports = []
+    for entry in entries:
+        report = check_model(entry)
+        reports.append(report)
+        if not args.json:
+            print(format_report(report), flush=True)
+    if args.json:
+        print(json.dumps([dataclasses.asdict(r) for r in reports], indent=1))
+    else:
+        fine = sum(r.plannable for r in reports)
+        print(f"{fine} of {len(reports)} models can be planned with")
+    return 0 if all(r.plannable for r in reports) else 1

@@ -81,9 +81,18 @@ def build_parser() -> OneLineParser:
     p = sub.add_parser("prepare", help="build Fetch's derived planning files (cached)")
     p.set_defaults(func=cmd_prepare)
 
-    p = sub.add_parser("assets", help="list or regenerate the project's models")
-    p.add_argument("action", choices=["list", "generate"])
-    p.add_argument("--root", default=None, help="asset root (default: partnet_assets)")
+    p = sub.add_parser("assets", help="list, regenerate or check models")
+    actions = p.add_subparsers(dest="action", required=True)
+    a = actions.add_parser("list", help="the models of an asset root")
+    a.add_argument("--root", default=None, help="asset root (default: partnet_assets)")
+    a = actions.add_parser("generate", help="regenerate the project's own models")
+    a.add_argument("--root", default=None, help="asset root (default: partnet_assets)")
+    a = actions.add_parser(
+        "check", help="per model: doors and handles, compartments, free space, scale, and whether it can be planned"
+    )
+    a.add_argument("root", help="a PartNet-Mobility root (any: the dataset, ../shared/partnet_mobility, ...)")
+    a.add_argument("models", nargs="*", help="model keys under the root, e.g. MiniFridge/10797 (default: all)")
+    a.add_argument("--json", action="store_true", help="print the reports as JSON")
     p.set_defaults(func=cmd_assets)
     return parser
 

@@ -34,6 +34,8 @@ IntRange = tuple[int, int]
 class SceneConfig(Strict):
     tables: int = Field(2, ge=1, le=4)
     fridge_tables: list[int] = Field(default_factory=lambda: [1], description="1-based tables carrying a fridge")
+    # Full-size fridges standing on the floor at the end of the table row (mini fridges go on tables).
+    floor_fridges: int = Field(0, ge=0, le=2)
     foods_per_fridge: IntRange = (1, 2)
     foods_per_table: IntRange = (0, 1)
     door_closed_probability: float = Field(0.5, ge=0.0, le=1.0)
@@ -89,12 +91,16 @@ class TaskConfig(Strict):
 
     @model_validator(mode="after")
     def _check(self) -> "TaskConfig":
-        fridges = len(self.scene.fridge_tables)
+        fridges = len(self.scene.fridge_tables) + self.scene.floor_fridges
         if self.goal.start == "fridge" and fridges == 0:
-            raise ValueError("goal.start is 'fridge' but no table carries a fridge")
+            raise ValueError("goal.start is 'fridge' but the scene has no fridge")
         if self.goal.target == "other_fridge" and fridges < 2:
             raise ValueError("goal.target 'other_fridge' needs two fridges")
-        if self.goal.start == "table" and self.scene.tables - fridges < 1 and self.scene.foods_per_table[1] == 0:
+        if (
+            self.goal.start == "table"
+            and self.scene.tables - len(self.scene.fridge_tables) < 1
+            and self.scene.foods_per_table[1] == 0
+        ):
             raise ValueError("goal.start is 'table' but no table can hold food")
         return self
 

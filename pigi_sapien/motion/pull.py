@@ -6,18 +6,17 @@ The gripper may touch the door it holds; every other contact counts.
 """
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 import sapien
 
 from pigi_sapien.assets.geometry import Door
 from pigi_sapien.assets.urdf import axis_angle_matrix
-from pigi_sapien.motion import fingers
 from pigi_sapien.motion.collision_world import Collision
 from pigi_sapien.motion.context import Context
-from pigi_sapien.motion.fingers import closing_width, hull_surface, open_for, with_fingers
-from pigi_sapien.motion.grasps import frame, offset
+from pigi_sapien.motion.fingers import with_fingers
+from pigi_sapien.motion.grasps import offset
+from pigi_sapien.motion.handle_fit import HandleGrasp, fit_handle
 from pigi_sapien.motion.kinematics import IKResult, pose_error, solve_ik
 from pigi_sapien.motion.paths import plan_path, straight_path
 from pigi_sapien.motion.results import Binding, Failure, HandCheck, Segment
@@ -37,11 +36,8 @@ HOLD_TOLERANCE = 0.03  # radians a released door may drift
 # a pad tip 0.9 mm).
 HANDLE_TOLERANCE = 0.002  # metres
 HANDLE_ANGLE_TOLERANCE = 0.03  # radians
-HANDLE_PLAY = 0.0015  # metres
 FOLLOW_CHECKS = 3  # configurations checked on the hand between two arc solutions (the error is smooth)
 FOLLOW_DEPTH = 3  # times the angle between two arc solutions may be halved to keep the hand on the handle
-HANDLE_REACH = 0.1  # metres from the handle point within which protruding parts count as the handle
-DOOR_CLEARANCE = 0.005  # metres between the fingertips and the door's outer face
 RELEASE = 0.06  # metres the gripper backs off the handle after the pull
 MAX_SWING = 1.6  # radians one pull turns a door, base fixed
 OPENING = (0.7, 1.0)  # fraction of the available swing a pull opens: wide, a half-open door still blocks the arm
@@ -86,39 +82,10 @@ class DoorFrame:
         return sapien.Pose(relative @ pose.to_transformation_matrix())
 
 
-@dataclass
-class HandleGrasp:
-    grasp: sapien.Pose  # gripper pose on the handle, door at the pull's start angle
-    closed: float  # finger joint value touching the handle
-    opening: float  # finger joint value clearing it
-
-
 def handle_grasp(ctx: Context, door: DoorFrame, angle: float) -> HandleGrasp | str:
-    """Fit the open hand to the door's handle: the pads around the part that protrudes from the door's
-    outer face, the fingertips DOOR_CLEARANCE short of that face, centred on the handle; or why not."""
-    n = door.normal(angle)
+    """The open hand fitted to the door's handle at `angle` (`motion/handle_fit.py`), or why not."""
     pieces = [p for e in ctx.built.segments[door.name] for p in shape_points(e)]
-    panel = max(pieces, key=lambda p: float(np.prod(np.ptp(p, axis=0) + 1e-3)))
-    face = float(np.max(panel @ n))
-    point = door.handle(angle)
-    protruding = [
-        p
-        for p in pieces
-        if p is not panel
-        and float(np.max(p @ n)) > face + 0.002
-        and float(np.min(np.linalg.norm(p - point, axis=1))) < HANDLE_REACH
-    ]
-    if not protruding:
-        return "no handle protrudes from the door"
-    points = np.concatenate([hull_surface(p, 400) for p in protruding])
-    origin = point + (face + fingers.PAD_X[1] + DOOR_CLEARANCE - float(point @ n)) * n
-    fitted = closing_width(points, frame(-n, np.array([0.0, 0.0, 1.0]), origin))
-    if fitted is None:
-        return "handle too shallow for the fingers"
-    opening = open_for(fitted[1])
-    if opening is None:
-        return "handle too wide for the fingers"
-    return HandleGrasp(fitted[0], fitted[1] + HANDLE_PLAY, opening)
+    return fit_handle(pieces, door.door, door.front, door.motion(angle))
 
 
 def _set_door(ctx: Context, door: DoorFrame, angle: float) -> None:

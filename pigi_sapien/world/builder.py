@@ -105,7 +105,7 @@ def build_scene(spec: SceneSpec) -> BuiltScene:
         entry = _entry(obj)
         geometry = entry_geometry(entry)
         model = load_model(entry.path)
-        urdf_path = simulation_urdf(model, geometry.body_links)
+        urdf_path = simulation_urdf(model, geometry.body_links, geometry.scale, dict(geometry.door_normals))
         movable = any(j.movable for j in model.urdf.joints)
         if obj.kind == "food" or (not movable and obj.kind not in ("table", "fridge")):
             actor = _build_rigid(scene, urdf_path, geometry.scale, obj.name)

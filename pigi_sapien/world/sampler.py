@@ -13,7 +13,7 @@ import numpy as np
 from pigi_sapien.assets.catalog import CatalogEntry, entry_geometry, find_entry, resolve_root, select
 from pigi_sapien.assets.geometry import ModelGeometry
 from pigi_sapien.config.task import ModelPool, TaskConfig
-from pigi_sapien.errors import PigiError, SceneError
+from pigi_sapien.errors import ConfigError, PigiError, SceneError
 from pigi_sapien.robot.fetch import TUCKED_ARM
 from pigi_sapien.world.spec import CameraSpec, GoalSpec, ModelRef, ObjectSpec, Pose, RobotSpec, SceneSpec
 
@@ -45,6 +45,8 @@ class _Sampler:
         self.objects: list[ObjectSpec] = []
         self.placed: list[tuple[np.ndarray, float, str]] = []  # food (xy, radius, support)
         self.counts: dict[str, int] = {}
+        self.foods: list[CatalogEntry] = []
+        self.stations: list[Rect] = []  # footprints of what stands on the floor beside the tables (fridges)
 
     def pool(self, pool: ModelPool, kind: str) -> list[CatalogEntry]:
         assets = self.config.assets
@@ -109,6 +111,47 @@ class _Sampler:
             return True
         return False
 
+    def fridge(self, entry: CatalogEntry, pose: Pose, support: str | None) -> None:
+        """Add a fridge at `pose` (on `support`, a table, or the floor for None), its doors shut or ajar,
+        and the food the task puts in it."""
+        scene = self.config.scene
+        g = entry_geometry(entry)
+        assert g.front is not None
+        doors = []
+        for door in g.doors:
+            closed = self.rng.random() < scene.door_closed_probability
+            value = door.closed if closed else float(self.rng.uniform(door.closed, door.open_limit))
+            doors.append((door.name, value))
+        fname = self.name("fridge")
+        yaw = pose.yaw
+        self.objects.append(
+            ObjectSpec(fname, "fridge", self.ref(entry, self.config.assets.fridges), pose, support, tuple(doors))
+        )
+        foods = self.foods
+        for space in g.spaces:
+            floor = next(s for s in g.surfaces if s.space == space.name)
+            height = space.box.size[2]
+            floor_lo, floor_hi = _front_part(np.array(floor.lo), np.array(floor.hi), g.front, FRIDGE_REACH)
+            wanted = int(self.rng.integers(scene.foods_per_fridge[0], scene.foods_per_fridge[1] + 1))
+            for placed in range(wanted):
+                if not self.place_food(
+                    foods,
+                    f"{fname}:{space.name}",
+                    floor_lo,
+                    floor_hi,
+                    pose.p[2] + floor.z,
+                    (np.array(pose.p[:2]), yaw),
+                    height - 0.015,
+                    facing=yaw + math.atan2(g.front[1], g.front[0]),
+                ):
+                    # Food that does not fit is never dropped silently: this attempt is resampled.
+                    raise SceneError(
+                        f"{fname}:{space.name} ({entry.key}) fits only {placed} of the {wanted} foods "
+                        "asked (scene.foods_per_fridge)"
+                    )
+            if scene.foods_per_fridge[1] > 0:
+                break  # one compartment per fridge holds food; others stay free destinations
+
     def sample(self) -> SceneSpec:
         cfg, scene = self.config, self.config.scene
         tables, fridges, foods = (
@@ -116,6 +159,7 @@ class _Sampler:
             self.pool(cfg.assets.fridges, "fridge"),
             self.pool(cfg.assets.foods, "food"),
         )
+        self.foods = foods
         x = 0.0
         table_tops: list[TableTop] = []
         for _ in range(scene.tables):
@@ -130,52 +174,41 @@ class _Sampler:
             )
             shift = np.array([cx, 0.0])
             table_tops.append((name, np.array(top.lo) + shift, np.array(top.hi) + shift, top.z, []))
+        minis, fulls = _by_class(fridges, "mini"), _by_class(fridges, "full")
+        if scene.fridge_tables and not minis:
+            raise ConfigError(
+                "scene.fridge_tables puts fridges on tables, but the fridge pool holds only full-size fridges "
+                f"({', '.join(e.key for e in fulls)}): those stand on the floor (scene.floor_fridges)"
+            )
+        if scene.floor_fridges and not fulls:
+            raise ConfigError(
+                "scene.floor_fridges stands fridges on the floor, but the fridge pool holds only mini fridges "
+                f"({', '.join(e.key for e in minis[:6])}): those stand on tables (scene.fridge_tables)"
+            )
         for t in scene.fridge_tables:
             tname, tlo, thi, tz, blocked = table_tops[t - 1]
-            entry = self.pick(fridges)
+            entry = self.pick(minis)
             g = entry_geometry(entry)
-            assert g.front is not None
-            yaw = math.atan2(-1.0, 0.0) - math.atan2(g.front[1], g.front[0])
+            yaw = _facing_robot(g)
             flo, fhi = _footprint(g, 0.0, 0.0, yaw)
             y = thi[1] - 0.03 - fhi[1]
             x_lo, x_hi = tlo[0] + 0.03 - flo[0], thi[0] - 0.03 - fhi[0]
             if x_lo > x_hi:
                 raise SceneError(f"fridge {entry.key} does not fit on {tname}")
             fx = float(self.rng.uniform(x_lo, x_hi))
-            doors = []
-            for door in g.doors:
-                closed = self.rng.random() < scene.door_closed_probability
-                value = door.closed if closed else float(self.rng.uniform(door.closed, door.open_limit))
-                doors.append((door.name, value))
-            fname = self.name("fridge")
-            pose = Pose.from_xyz_yaw(fx, y, tz - g.bounds.lo[2] + 0.001, yaw)
-            self.objects.append(
-                ObjectSpec(fname, "fridge", self.ref(entry, cfg.assets.fridges), pose, tname, tuple(doors))
-            )
+            self.fridge(entry, Pose.from_xyz_yaw(fx, y, tz - g.bounds.lo[2] + 0.001, yaw), tname)
             blocked.append(_footprint(g, fx, y, yaw))
-            for space in g.spaces:
-                floor = next(s for s in g.surfaces if s.space == space.name)
-                height = space.box.size[2]
-                floor_lo, floor_hi = _front_part(np.array(floor.lo), np.array(floor.hi), g.front, FRIDGE_REACH)
-                wanted = int(self.rng.integers(scene.foods_per_fridge[0], scene.foods_per_fridge[1] + 1))
-                for placed in range(wanted):
-                    if not self.place_food(
-                        foods,
-                        f"{fname}:{space.name}",
-                        floor_lo,
-                        floor_hi,
-                        pose.p[2] + floor.z,
-                        (np.array(pose.p[:2]), yaw),
-                        height - 0.015,
-                        facing=yaw + math.atan2(g.front[1], g.front[0]),
-                    ):
-                        # Food that does not fit is never dropped silently: this attempt is resampled.
-                        raise SceneError(
-                            f"{fname}:{space.name} ({entry.key}) fits only {placed} of the {wanted} foods "
-                            "asked (scene.foods_per_fridge)"
-                        )
-                if scene.foods_per_fridge[1] > 0:
-                    break  # one compartment per fridge holds food; others stay free destinations
+        back = max(t[2][1] for t in table_tops)
+        for _ in range(scene.floor_fridges):
+            # Full-size fridges stand on the floor at the end of the table row, backs in line with the tables'.
+            entry = self.pick(fulls)
+            g = entry_geometry(entry)
+            yaw = _facing_robot(g)
+            flo, fhi = _footprint(g, 0.0, 0.0, yaw)
+            fx, fy = x - flo[0], back - fhi[1]
+            x = fx + fhi[0] + TABLE_GAP
+            self.fridge(entry, Pose.from_xyz_yaw(fx, fy, 0.001 - g.bounds.lo[2], yaw), None)
+            self.stations.append(_footprint(g, fx, fy, yaw))
         for tname, tlo, thi, tz, blocked in table_tops:
             # Food on a table goes in front of (or beside) its fridge: the free part of the top.
             n = int(self.rng.integers(scene.foods_per_table[0], scene.foods_per_table[1] + 1))
@@ -184,7 +217,8 @@ class _Sampler:
                 if not any(self.place_food(foods, tname, lo, hi, tz, (np.zeros(2), 0.0), 1.0) for lo, hi in free):
                     raise SceneError(f"{tname} fits only {placed} of the {n} foods asked (scene.foods_per_table)")
         goal = self.goal()
-        return SceneSpec(cfg.task, 0, tuple(self.objects), self.robot(table_tops), goal, self.camera(table_tops))
+        robot, camera = self.robot(table_tops), self.camera(table_tops)
+        return SceneSpec(cfg.task, 0, tuple(self.objects), robot, goal, camera)
 
     def goal(self) -> GoalSpec:
         g = self.config.goal
@@ -213,9 +247,15 @@ class _Sampler:
             raise SceneError("no destination space for the goal")
         return GoalSpec("in", obj.name, spaces[int(self.rng.integers(len(spaces)))])
 
+    def _row(self, tops: list[TableTop]) -> tuple[float, float, float]:
+        """The row of tables and floor fridges: its x extent and its front edge's y."""
+        los = [t[1] for t in tops] + [r[0] for r in self.stations]
+        his = [t[2] for t in tops] + [r[1] for r in self.stations]
+        return min(lo[0] for lo in los), max(hi[0] for hi in his), min(lo[1] for lo in los)
+
     def robot(self, tops: list[TableTop]) -> RobotSpec:
-        x_lo, x_hi = tops[0][1][0] + 0.2, tops[-1][2][0] - 0.2
-        front = min(t[1][1] for t in tops)
+        row_lo, row_hi, front = self._row(tops)
+        x_lo, x_hi = row_lo + 0.2, row_hi - 0.2
         x = float(self.rng.uniform(x_lo, x_hi))
         y = front - float(self.rng.uniform(*self.config.scene.robot_distance))
         yaw = math.pi / 2 + float(self.rng.uniform(-0.4, 0.4))
@@ -223,9 +263,20 @@ class _Sampler:
 
     def camera(self, tops: list[TableTop]) -> CameraSpec:
         c = self.config.camera
-        cx = (tops[0][1][0] + tops[-1][2][0]) / 2
+        row_lo, row_hi, _ = self._row(tops)
+        cx = (row_lo + row_hi) / 2
         eye = (cx + c.eye_offset[0], c.eye_offset[1], c.eye_offset[2])
         return CameraSpec(eye, (cx, 0.0, c.target_height), c.width, c.height, c.fovy_deg, c.crop_size)
+
+
+def _facing_robot(geometry: ModelGeometry) -> float:
+    """The yaw that turns a fridge's front towards -y, where the robot stands."""
+    assert geometry.front is not None
+    return math.atan2(-1.0, 0.0) - math.atan2(geometry.front[1], geometry.front[0])
+
+
+def _by_class(fridges: list[CatalogEntry], fridge_class: str) -> list[CatalogEntry]:
+    return [e for e in fridges if entry_geometry(e).fridge_class == fridge_class]
 
 
 def _front_part(lo: np.ndarray, hi: np.ndarray, front: tuple[float, float, float] | None, keep: float) -> Rect:

@@ -23,7 +23,7 @@ def test_hollow_real_fridge_body_keeps_its_cavity_free(shared_partnet: Path) -> 
     geometry = derive_geometry(model)
     space = geometry.spaces[0].box
     centre = space.center / geometry.scale  # pieces are in unscaled link units
-    pieces = collision_pieces(model, "link_0", hollow=True)
+    pieces = collision_pieces(model, "link_0", hollow=True, scale=geometry.scale)
     assert len(pieces) > 5
     poses = model.urdf.link_poses()
     inv = np.linalg.inv(poses["link_0"])
@@ -34,8 +34,8 @@ def test_hollow_real_fridge_body_keeps_its_cavity_free(shared_partnet: Path) -> 
 def test_simulation_urdf_is_cached_and_parses() -> None:
     model = PartNetModel(PARTNET_ASSETS_DIR / "Fridge" / "fridge_05")
     geometry = derive_geometry(model)
-    first = simulation_urdf(model, geometry.body_links)
-    assert simulation_urdf(model, geometry.body_links) == first
+    first = simulation_urdf(model, geometry.body_links, geometry.scale)
+    assert simulation_urdf(model, geometry.body_links, geometry.scale) == first
     urdf = parse_urdf(first)
     assert [j.name for j in urdf.joints] == [j.name for j in model.urdf.joints]
     assert all(link.collisions for link in urdf.links if link.visuals)

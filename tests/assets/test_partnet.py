@@ -15,8 +15,10 @@ def _check_geometry(directory: Path) -> None:
     entry = next((e for e in load_catalog(PARTNET_ASSETS_DIR) if e.path == directory), None)
     geometry = derive_geometry(model, entry.size if entry else None)
     size = geometry.bounds.size
-    assert size.min() > 0.005 and size.max() < 1.3, f"unrealistic size {size}"
+    tallest = 1.9 if geometry.fridge_class == "full" else 1.3  # a full-size fridge stands 1.55-1.9 m tall
+    assert size.min() > 0.005 and size.max() < tallest, f"unrealistic size {size}"
     if geometry.kind == "fridge":
+        assert geometry.fridge_class in ("mini", "full")
         assert 1 <= len(geometry.doors) <= 3
         assert geometry.spaces, "a fridge must have an interior space"
         lo, hi = geometry.bounds.lo, geometry.bounds.hi
@@ -53,7 +55,7 @@ def test_real_fridge_semantics(shared_partnet: Path) -> None:
     geometry = derive_geometry(model)
     assert len(geometry.doors) == 3
     assert all(abs(d.upper - 1.57) < 0.01 for d in geometry.doors)
-    assert abs(geometry.bounds.size[2] - 0.55) < 1e-6  # normalised to the fridge height rule
+    assert geometry.fridge_class == "mini" and 0.45 <= geometry.bounds.size[2] <= 0.95  # a mini fridge's height
 
 
 def test_food_category_from_folder(shared_partnet: Path) -> None:

@@ -73,6 +73,9 @@ def _write_inputs(d: Path) -> None:
     (root / "catalog.json").write_text(json.dumps({"models": [1, 2]}))
     (d / "bad_catalog.yaml").write_text(f"task: t\ngoal: {{kind: holding}}\nassets: {{root: '{root}'}}\n")
     (d / "cache_file").write_text("not a folder\n")
+    (d / "mini_on_floor.yaml").write_text(
+        "task: t\ngoal: {kind: holding}\nscene: {tables: 2, fridge_tables: [], floor_fridges: 1}\n"
+    )
 
 
 # (id, arguments, exit code, a fragment of the one line). Paths are relative to the decoy folder.
@@ -155,6 +158,11 @@ CASES = [
     ("foods-that-do-not-fit", ["render", "inputs/crowded.yaml", "--out", "o"], 2, "fits only"),
     ("table-foods-that-do-not-fit", ["render", "inputs/crowded_table.yaml", "--out", "o"], 2, "fits only"),
     ("negative-robot-distance", ["render", "inputs/negative_distance.yaml", "--out", "o"], 2, "robot_distance"),
+    ("mini-fridge-on-the-floor", ["render", "inputs/mini_on_floor.yaml", "--out", "o"], 2, "only mini fridges"),
+    ("check-missing-root", ["assets", "check", "inputs/no_such_root"], 2, "asset root not found"),
+    ("check-empty-root", ["assets", "check", ""], 2, "ROOT is empty"),
+    ("check-unknown-model", ["assets", "check", str(REPO / "partnet_assets"), "Fridge/nope"], 2, "unknown model id"),
+    ("check-without-root", ["assets", "check"], 2, "usage"),
     ("missing-arguments", ["render"], 2, "usage"),
     ("unknown-command", ["fly"], 2, "invalid choice"),
 ]

@@ -3,8 +3,8 @@ from pathlib import Path
 import pytest
 
 from pigi_sapien.config.task import load_task
-from pigi_sapien.errors import AssetError, PigiError, SceneError
-from pigi_sapien.world.sampler import layout_spec, sample_spec
+from pigi_sapien.errors import AssetError, ConfigError, PigiError, SceneError
+from pigi_sapien.world.sampler import layout_spec, object_geometry, sample_spec
 from pigi_sapien.world.spec import SceneSpec
 
 
@@ -82,3 +82,21 @@ def test_food_that_does_not_fit_is_never_dropped(tmp_path: Path) -> None:
         sample_spec(load_task(path), 0)
     with pytest.raises(PigiError, match="no valid scene in 20 attempts"):
         layout_spec(load_task(path), 0)
+
+
+def test_full_size_fridges_stand_on_the_floor(shared_partnet: Path, tmp_path: Path) -> None:
+    """A task says where each fridge stands; a full-size fridge is never put on a table."""
+    pool = f"assets: {{fridges: {{root: '{shared_partnet}', models: [Fridge/11846, MiniFridge/10797]}}}}\n"
+    path = tmp_path / "t.yaml"
+    path.write_text("task: t\ngoal: {kind: holding}\nscene: {tables: 2, fridge_tables: [1], floor_fridges: 1}\n" + pool)
+    spec = layout_spec(load_task(path), 0)
+    fridges = {o.model.key: o for o in spec.objects if o.kind == "fridge"}
+    assert fridges["Fridge/11846"].support is None and fridges["MiniFridge/10797"].support == "table1"
+    bottom = fridges["Fridge/11846"].pose.p[2] + object_geometry(fridges["Fridge/11846"]).bounds.lo[2]
+    assert abs(bottom) < 0.01  # on the floor
+    only_full = tmp_path / "full.yaml"
+    only_full.write_text(
+        f"task: t\ngoal: {{kind: holding}}\nassets: {{fridges: {{root: '{shared_partnet}', models: [Fridge/11846]}}}}\n"
+    )
+    with pytest.raises(ConfigError, match="only full-size fridges"):
+        layout_spec(load_task(only_full), 0)

@@ -1,0 +1,183 @@
+"""A fridge's interior spaces, one per compartment, each with the doors in front of it.
+
+Derived from the collision pieces the simulation uses (body hollow-decomposed, doors shut), not from the
+visual mesh: see `assets/cavities.py`. A compartment is kept when a food item fits in it and some door
+covers its front; its doors are those whose shut panel covers a real share of its front face.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+import trimesh
+
+from pigi_sapien.assets import cavities
+from pigi_sapien.assets.convex import collision_pieces
+from pigi_sapien.assets.partnet import PartNetModel
+
+RASTER = 0.006  # metres per grid cell
+MAX_CELLS = 200  # cells along the longest side at most (a coarser grid for very large models)
+MIN_SIDE = 0.07  # metres: a compartment narrower, shallower or lower than this holds no food
+MARGIN = 0.002  # metres the space keeps from the free region's faces
+FRONT_SHARE = 0.2  # share of a compartment's front face a door must cover to front it
+FLOOR_BAND = 4  # cells below a box within which the top of what it rests on is looked for
+
+
+@dataclass(frozen=True)
+class Compartment:
+    lo: np.ndarray  # model root frame, model units
+    hi: np.ndarray
+    doors: tuple[str, ...]  # names of the doors in front of it
+    cells: int  # size of the free region it was found in
+
+
+def placed_pieces(
+    model: PartNetModel,
+    links: list[str],
+    poses: dict[str, np.ndarray],
+    hollow: bool,
+    scale: float,
+    normals: dict[str, tuple[float, float, float]],
+) -> list[trimesh.Trimesh]:
+    """The collision pieces of some links (as `convex.simulation_urdf` makes them) in the model's root frame."""
+    out: list[trimesh.Trimesh] = []
+    for link in links:
+        normal = np.array(normals[link]) if link in normals else None
+        for piece in collision_pieces(model, link, hollow, scale, normal):
+            out.append(piece.copy().apply_transform(poses[link]))
+    return out
+
+
+def raster_pitch(extent: float, scale: float) -> float:
+    """Grid cell size in model units: RASTER metres, or coarser for a model over MAX_CELLS cells long."""
+    return max(RASTER / scale, extent / MAX_CELLS)
+
+
+def find_compartments(
+    body: list[trimesh.Trimesh],
+    doors: dict[str, list[trimesh.Trimesh]],
+    front: np.ndarray,
+    scale: float,
+) -> list[Compartment]:
+    """Compartments enclosed by the body's and the shut doors' pieces (model units; `scale` metres per
+    unit): each level of each enclosed cavity, split between the doors in front of it."""
+    every = [*body, *(p for ps in doors.values() for p in ps)]
+    extent = float(np.max(np.max([p.bounds[1] for p in every], axis=0) - np.min([p.bounds[0] for p in every], axis=0)))
+    pitch = raster_pitch(extent, scale)
+    grid = cavities.grid_around(every, pitch)
+    occupied = cavities.occupancy(grid, every)
+    inner = cavities.interior(occupied)
+    side = MIN_SIDE / scale
+    cells = max(1, int(side / pitch))
+    door_bounds = {
+        name: (np.min([p.bounds[0] for p in ps], axis=0), np.max([p.bounds[1] for p in ps], axis=0))
+        for name, ps in doors.items()
+    }
+    out = []
+    for region in cavities.compartments(inner, cells**3):
+        for level_lo, level_hi in _levels(region, occupied, cells):
+            lo, hi = grid.box(level_lo, level_hi)
+            lo[2] = _floor_top(body, lo, hi, pitch)
+            for door, (blo, bhi) in behind_doors(lo, hi, door_bounds, front).items():
+                blo, bhi = blo + MARGIN / scale, bhi - MARGIN / scale
+                if np.all(bhi - blo >= side):
+                    out.append(Compartment(blo, bhi, (door,), int(region.sum())))
+    lateral = np.cross(np.array([0.0, 0.0, 1.0]), front)
+    # Bottom first, then from the left as seen from outside.
+    return sorted(out, key=lambda c: (round(float(c.lo[2]), 6), -float((c.lo + c.hi) @ lateral)))
+
+
+def _floor_top(body: list[trimesh.Trimesh], lo: np.ndarray, hi: np.ndarray, pitch: float) -> float:
+    """The top of the pieces a box rests on: the grid puts the box's bottom up to a cell above them."""
+    tops = [
+        float(p.bounds[1][2])
+        for p in body
+        if lo[2] - FLOOR_BAND * pitch <= p.bounds[1][2] <= lo[2] + 1e-9
+        and np.all(p.bounds[0][:2] < hi[:2])
+        and np.all(p.bounds[1][:2] > lo[:2])
+    ]
+    return max(tops, default=float(lo[2]))
+
+
+def _levels(region: np.ndarray, occupied: np.ndarray, cells: int, most: int = 8) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Disjoint boxes of a compartment's free region, largest first, each resting on collision pieces
+    (`_floor`) and at least `cells` along every axis: a shelf that does not span the compartment still
+    makes two levels, and a box over a floor that steps down reaches down to it."""
+    left = region.copy()
+    out: list[tuple[np.ndarray, np.ndarray]] = []
+    for _ in range(4 * most):
+        if len(out) == most or not left.any():
+            break
+        lo, hi = cavities.largest_box(left)
+        if np.any(hi - lo < cells):
+            break
+        flo, fhi = _floor(left, occupied, lo, hi)
+        if np.all(fhi - flo >= cells):
+            out.append((flo, fhi))
+            left[flo[0] : fhi[0], flo[1] : fhi[1], flo[2] : fhi[2]] = False
+        left[lo[0] : hi[0], lo[1] : hi[1], lo[2] : hi[2]] = False  # not again, resting or not
+    return out
+
+
+def _floor(region: np.ndarray, occupied: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A level's box resting on what is under it: below each column of the box the free cells of the
+    region go down to a collision piece; the most common such floor, and the largest rectangle of columns
+    standing on it, give the box (cells). A box can float over a floor that steps down, and food put
+    down over the step would fall."""
+    columns = region[lo[0] : hi[0], lo[1] : hi[1], : lo[2]]
+    # The floor under each column: one above the highest cell below the box that is not free.
+    blocked = ~columns
+    depth = np.argmax(blocked[:, :, ::-1], axis=2)  # free cells straight below the box
+    supported = (
+        blocked.any(axis=2)
+        & occupied[lo[0] : hi[0], lo[1] : hi[1], : lo[2]][
+            np.arange(hi[0] - lo[0])[:, None], np.arange(hi[1] - lo[1])[None, :], np.maximum(lo[2] - 1 - depth, 0)
+        ]
+    )
+    if not supported.any():
+        return lo, lo  # nothing under it
+    floor = lo[2] - depth
+    level = int(np.bincount(floor[supported]).argmax())
+    rect_lo, rect_hi = cavities.largest_box((supported & (floor == level))[..., None])
+    return np.array([lo[0] + rect_lo[0], lo[1] + rect_lo[1], level]), np.array(
+        [lo[0] + rect_hi[0], lo[1] + rect_hi[1], hi[2]]
+    )
+
+
+def behind_doors(
+    lo: np.ndarray, hi: np.ndarray, doors: dict[str, tuple[np.ndarray, np.ndarray]], front: np.ndarray
+) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """The part of a box behind each door that covers at least FRONT_SHARE of its front face. One door
+    fronts all of it; neighbouring doors split it halfway between them (so stacked or side-by-side doors
+    with no partition behind them still front separate compartments). A door's own edges do not cut the
+    box: a floor below a door's bottom edge stays the floor."""
+    across = [a for a in range(3) if abs(front[a]) < 0.5]  # the lateral axis and the vertical
+    area = float(np.prod((hi - lo)[across]))
+    fronting = {}
+    for name, (dlo, dhi) in sorted(doors.items()):
+        overlap = np.clip(np.minimum(hi, dhi) - np.maximum(lo, dlo), 0, None)
+        if float(np.prod(overlap[across])) >= FRONT_SHARE * area:
+            fronting[name] = (dlo, dhi)
+    parts = {name: (lo.copy(), hi.copy()) for name in fronting}
+    names = list(fronting)
+    for i, a in enumerate(names):
+        for b in names[i + 1 :]:
+            (alo, ahi), (blo, bhi) = fronting[a], fronting[b]
+            # Split along the axis where the two doors stand apart the most, halfway between them.
+            axis = max(across, key=lambda k: abs(float(alo[k] + ahi[k] - blo[k] - bhi[k])))
+            first, second = (a, b) if alo[axis] + ahi[axis] < blo[axis] + bhi[axis] else (b, a)
+            cut = (fronting[first][1][axis] + fronting[second][0][axis]) / 2
+            parts[first][1][axis] = min(parts[first][1][axis], cut)
+            parts[second][0][axis] = max(parts[second][0][axis], cut)
+    return {name: box for name, box in parts.items() if np.all(box[1] > box[0])}
+
+
+def free_share(box_lo: np.ndarray, box_hi: np.ndarray, pieces: list[trimesh.Trimesh], count: int = 4000) -> float:
+    """Share of evenly spread points of a box (seeded) that lie inside none of the pieces."""
+    rng = np.random.default_rng(0)
+    points = rng.uniform(box_lo, box_hi, size=(count, 3))
+    inside = np.zeros(count, dtype=bool)
+    for piece in pieces:
+        near = np.all((points >= piece.bounds[0]) & (points <= piece.bounds[1]), axis=1)
+        if near.any():
+            inside[near] |= cavities.inside_convex(piece, points[near])
+    return 1.0 - float(inside.mean())

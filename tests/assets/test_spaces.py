@@ -1,0 +1,116 @@
+"""Compartments from the collision pieces, on every shared real fridge and every generated one."""
+
+import numpy as np
+import pytest
+import trimesh
+
+from pigi_sapien.assets import cavities
+from pigi_sapien.assets.catalog import CatalogEntry, entry_geometry, find_entry, load_catalog, load_model
+from pigi_sapien.assets.geometry import rigid_group
+from pigi_sapien.assets.spaces import MARGIN, behind_doors, free_share, placed_pieces
+from pigi_sapien.paths import PARTNET_ASSETS_DIR, shared_partnet_dir
+
+SHARED = shared_partnet_dir()
+REAL_FRIDGES = sorted(e.key for e in load_catalog(SHARED) if e.kind == "fridge") if SHARED else []
+GENERATED_FRIDGES = sorted(e.key for e in load_catalog(PARTNET_ASSETS_DIR) if e.kind == "fridge")
+
+
+def fridge_entry(key: str) -> CatalogEntry:
+    root = PARTNET_ASSETS_DIR if key in GENERATED_FRIDGES else SHARED
+    if root is None:
+        pytest.skip("../shared/partnet_mobility is not present")
+    return find_entry(root, key)
+
+
+def _pieces(entry: CatalogEntry) -> tuple[list[trimesh.Trimesh], dict[str, list[trimesh.Trimesh]]]:
+    geometry = entry_geometry(entry)
+    model = load_model(entry.path)
+    closed = {j.name: 0.0 for j in model.urdf.joints if j.movable}
+    closed.update({d.joint: d.closed for d in geometry.doors})
+    poses = model.urdf.link_poses(closed)
+    normals = dict(geometry.door_normals)
+    body = placed_pieces(model, list(geometry.body_links), poses, True, geometry.scale, normals)
+    doors = {
+        d.name: placed_pieces(model, rigid_group(model, d.link), poses, False, geometry.scale, normals)
+        for d in geometry.doors
+    }
+    return body, doors
+
+
+@pytest.mark.parametrize("key", REAL_FRIDGES + GENERATED_FRIDGES)
+def test_every_space_is_free_of_the_collision_pieces(key: str) -> None:
+    """0% of a space's sample points inside the body's pieces, or the shut doors'."""
+    entry = fridge_entry(key)
+    geometry = entry_geometry(entry)
+    body, doors = _pieces(entry)
+    assert geometry.spaces, "a fridge must have a compartment"
+    for space in geometry.spaces:
+        lo, hi = np.array(space.box.lo) / geometry.scale, np.array(space.box.hi) / geometry.scale
+        assert free_share(lo, hi, body) == 1.0, f"{space.name} overlaps the body"
+        assert free_share(lo, hi, [p for ps in doors.values() for p in ps]) == 1.0, f"{space.name} overlaps a door"
+        assert space.doors and set(space.doors) <= {d.name for d in geometry.doors}
+    # Spaces do not overlap one another.
+    boxes = [s.box for s in geometry.spaces]
+    for i, a in enumerate(boxes):
+        for b in boxes[i + 1 :]:
+            assert a.iou(b) == 0.0
+
+
+# Known open (issue 10): part of a level's floor in these two lies over a step of the body's pieces.
+FLOATING_FLOORS = {"Fridge/11846", "MiniFridge/10849"}
+
+
+@pytest.mark.parametrize(
+    "key",
+    [
+        pytest.param(k, marks=pytest.mark.xfail(strict=True, reason="floor over a step")) if k in FLOATING_FLOORS else k
+        for k in REAL_FRIDGES + GENERATED_FRIDGES
+    ],
+)
+def test_food_rests_on_the_floor_of_every_space(key: str) -> None:
+    """Under every point of a space's floor there is a collision piece just below its margin: food put down
+    there does not fall."""
+    entry = fridge_entry(key)
+    geometry = entry_geometry(entry)
+    body, _ = _pieces(entry)
+    s = geometry.scale
+    rng = np.random.default_rng(0)
+    for space in geometry.spaces:
+        lo, hi = np.array(space.box.lo) / s, np.array(space.box.hi) / s
+        points = np.c_[rng.uniform(lo[:2], hi[:2], size=(200, 2)), np.full(200, lo[2] - (MARGIN + 0.001) / s)]
+        inside = np.zeros(len(points), dtype=bool)
+        for piece in body:
+            inside |= cavities.inside_convex(piece, points)
+        assert inside.mean() > 0.98, f"{space.name}: {100 * (1 - inside.mean()):.0f}% of its floor is over nothing"
+
+
+def test_stacked_and_side_by_side_doors_front_their_own_compartments() -> None:
+    stacked = entry_geometry(fridge_entry("Fridge/11846"))  # freezer door over fridge door, no partition modelled
+    fronted = {door for s in stacked.spaces for door in s.doors}
+    assert fronted == {"door1", "door2"} and all(len(s.doors) == 1 for s in stacked.spaces)
+    by_door = {d: [s.box for s in stacked.spaces if d in s.doors] for d in fronted}
+    top, bottom = (max(b.hi[2] for b in by_door[d]) for d in ("door1", "door2"))
+    assert top > bottom  # door1 is the upper one
+    side = entry_geometry(fridge_entry("Fridge/11299"))  # two doors side by side over one cavity
+    assert sorted(d for s in side.spaces for d in s.doors) == ["door1", "door2"]
+
+
+def test_behind_doors_splits_a_box_between_neighbouring_doors() -> None:
+    lo, hi = np.zeros(3), np.array([0.4, 0.6, 0.5])
+    doors = {"left": (np.array([-0.1, -0.01, 0.0]), np.array([0.45, 0.32, 0.5]))}
+    doors["right"] = (np.array([-0.1, 0.28, 0.0]), np.array([0.45, 0.61, 0.5]))
+    parts = behind_doors(lo, hi, doors, np.array([1.0, 0.0, 0.0]))
+    assert parts["left"][1][1] == pytest.approx(0.30) and parts["right"][0][1] == pytest.approx(0.30)
+    assert parts["left"][0][1] == 0.0 and parts["right"][1][1] == 0.6
+
+
+def test_interior_keeps_a_cavity_shut_by_a_door_with_a_gap() -> None:
+    """A box open at the front, closed by a door standing one cell off it: the gap does not let the
+    outside in, so the cavity is interior; a box with its front missing has none."""
+    occupied = np.zeros((12, 12, 12), dtype=bool)
+    occupied[2:10, 2:10, 2:10] = True
+    occupied[3:10, 3:9, 3:9] = False  # hollow, open at x = 9
+    assert not cavities.interior(occupied).any()
+    occupied[10:11, 1:11, 1:11] = True  # a door one cell in front of the opening
+    inner = cavities.interior(occupied)
+    assert inner[3:9, 3:9, 3:9].all()
