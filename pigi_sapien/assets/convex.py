@@ -103,6 +103,9 @@ Normals = dict[str, tuple[float, float, float]]  # door link -> its outward norm
 
 def _model_hash(model: PartNetModel, hollow_links: tuple[str, ...], scale: float, normals: Normals) -> str:
     h = hashlib.sha1(METHOD_VERSION.encode())
+    # The URDF written names the model's visual meshes by absolute path: the same model in another folder
+    # (another clone) gets its own entry, never one pointing at a folder that may be gone.
+    h.update(str(model.directory.resolve()).encode())
     h.update(model.urdf.path.read_bytes())
     h.update(",".join(hollow_links).encode())
     h.update(f"{scale:.6g}".encode())
