@@ -39,3 +39,16 @@ def test_simulation_urdf_is_cached_and_parses() -> None:
     urdf = parse_urdf(first)
     assert [j.name for j in urdf.joints] == [j.name for j in model.urdf.joints]
     assert all(link.collisions for link in urdf.links if link.visuals)
+
+
+def test_a_copy_of_a_model_elsewhere_gets_its_own_simulation_urdf(tmp_path: Path) -> None:
+    """The cached URDF names visual meshes by absolute path: a copy (another clone) must not share it."""
+    import shutil
+
+    copy = tmp_path / "fridge_05"
+    shutil.copytree(PARTNET_ASSETS_DIR / "Fridge" / "fridge_05", copy)
+    original, copied = PartNetModel(PARTNET_ASSETS_DIR / "Fridge" / "fridge_05"), PartNetModel(copy)
+    geometry = derive_geometry(original)
+    first = simulation_urdf(original, geometry.body_links, geometry.scale)
+    second = simulation_urdf(copied, geometry.body_links, geometry.scale)
+    assert first != second and str(copy) in second.read_text() and str(copy) not in first.read_text()
