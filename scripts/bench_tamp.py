@@ -42,6 +42,7 @@ def run_one(job: tuple[str, int, float, bool]) -> dict[str, object]:
         "seed": seed,
         "status": result.status,
         "backjump": backjump,
+        "fridges": [o.model.key for o in realised.spec.objects if o.kind == "fridge"],
         "planning_seconds": result.total_seconds,
         "wall_seconds": time.perf_counter() - start,
         "false_positives": result.false_positives,

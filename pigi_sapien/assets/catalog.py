@@ -10,7 +10,8 @@ from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
-from pigi_sapien.assets.geometry import ModelGeometry, derive_geometry
+from pigi_sapien.assets.geometry import ModelGeometry
+from pigi_sapien.assets.geometry_cache import cached_geometry
 from pigi_sapien.assets.kinds import DEFAULT_SIZE, Kind, SizeRule, kind_of
 from pigi_sapien.assets.partnet import PartNetModel
 from pigi_sapien.errors import AssetError
@@ -140,4 +141,4 @@ def load_model(path: Path) -> PartNetModel:
 
 @lru_cache(maxsize=256)
 def entry_geometry(entry: CatalogEntry) -> ModelGeometry:
-    return derive_geometry(load_model(entry.path), entry.size)
+    return cached_geometry(load_model(entry.path), entry.size)

@@ -73,6 +73,20 @@ def inside_convex(mesh: trimesh.Trimesh, points: np.ndarray, tolerance: float = 
     return inside
 
 
+def top_under(mesh: trimesh.Trimesh, xy: np.ndarray) -> np.ndarray:
+    """The height of a convex piece's top above each (x, y); -inf where a vertical line misses it."""
+    hull = mesh.convex_hull
+    normals = np.asarray(hull.face_normals)
+    offsets = np.einsum("ij,ij->i", normals, np.asarray(hull.triangles)[:, 0])
+    # Along the line (x, y, z) each face bounds z: from above where it faces up, from below where down.
+    room = offsets[None, :] - xy @ normals[:, :2].T  # n_z * z <= room
+    up, down, side = normals[:, 2] > 1e-9, normals[:, 2] < -1e-9, np.abs(normals[:, 2]) <= 1e-9
+    top = np.min(room[:, up] / normals[up, 2], axis=1, initial=np.inf)
+    bottom = np.max(room[:, down] / normals[down, 2], axis=1, initial=-np.inf)
+    inside = (bottom <= top) & np.all(room[:, side] >= -1e-12, axis=1)
+    return np.where(inside, top, -np.inf)
+
+
 def occupancy(grid: Grid, pieces: list[trimesh.Trimesh]) -> np.ndarray:
     """Cells that some piece covers, even partly (see the module's docstring)."""
     occupied = np.zeros(grid.shape, dtype=bool)

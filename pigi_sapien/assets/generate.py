@@ -18,6 +18,9 @@ from pigi_sapien.assets.writer import Color, LinkSpec, ModelSpec, Part, box, wri
 
 WALL = 0.018
 DOOR = 0.022
+# The shelf stops this far behind the front, as glass shelves do: the level above rests on the shelf
+# (`assets/spaces.py`), so a shelf set far back would leave its front part a gap food falls through.
+SHELF_GAP = 0.015
 COLORS: dict[str, Color] = {
     "white": (0.92, 0.92, 0.9),
     "silver": (0.7, 0.72, 0.75),
@@ -100,7 +103,7 @@ def fridge_spec(name: str, p: FridgeParams) -> ModelSpec:
         ]
         walls.append(("divider", (x0, y0, mid_z - WALL / 2), (x1, y1, mid_z + WALL / 2)))
     if p.layout in ("single", "side_by_side"):
-        walls.append(("shelf", (x0 + WALL, y0 + WALL, h * 0.5 - 0.006), (x1 - 0.06, y1 - WALL, h * 0.5 + 0.006)))
+        walls.append(("shelf", (x0 + WALL, y0 + WALL, h * 0.5 - 0.006), (x1 - SHELF_GAP, y1 - WALL, h * 0.5 + 0.006)))
     body = LinkSpec(
         "link_0",
         [Part(f"{n}-{i}", box(lo, hi), color) for i, (n, lo, hi) in enumerate(walls)],

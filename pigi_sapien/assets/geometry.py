@@ -68,6 +68,10 @@ class Door:
         return self.upper if self.open_sign > 0 else self.lower
 
 
+PLACE_MARGIN = 0.01  # metres a placed object keeps from a space's walls
+HEADROOM = 0.02  # metres a placed object keeps under a space's top
+
+
 @dataclass(frozen=True)
 class Space:
     """An interior volume where objects can be contained (a fridge compartment)."""
@@ -76,6 +80,12 @@ class Space:
     link: str
     box: Box
     doors: tuple[str, ...]  # doors in front of it
+
+    def holds(self, size: np.ndarray) -> bool:
+        """Whether an object of this size (metres, upright) fits inside, at any yaw, with the margins a
+        placement keeps: PLACE_MARGIN from the walls, HEADROOM under the top."""
+        footprint = float(np.hypot(size[0], size[1])) + 2 * PLACE_MARGIN
+        return bool(np.all(self.box.size[:2] > footprint) and size[2] <= self.box.size[2] - HEADROOM)
 
 
 @dataclass(frozen=True)
@@ -270,14 +280,39 @@ def _spaces(
     scale: float,
 ) -> list[Space]:
     """One space per compartment that the body's and the shut doors' collision pieces enclose."""
-    poses = model.urdf.link_poses(qclosed)
     normals = dict(door_normals(model, doors, qclosed, front))
+    body, door_pieces = _shut_pieces(model, body_links, doors, qclosed, scale, normals)
+    found = find_compartments(body, door_pieces, front, scale)
+    return [Space(f"space{i + 1}", body_links[0], Box(_vec(c.lo), _vec(c.hi)), c.doors) for i, c in enumerate(found)]
+
+
+Pieces = list[trimesh.Trimesh]
+
+
+def _shut_pieces(
+    model: PartNetModel,
+    body_links: list[str],
+    doors: list[Door],
+    qclosed: dict[str, float],
+    scale: float,
+    normals: dict[str, Vec3],
+) -> tuple[Pieces, dict[str, Pieces]]:
+    poses = model.urdf.link_poses(qclosed)
     body = placed_pieces(model, body_links, poses, True, scale, normals)
     door_pieces = {
         d.name: placed_pieces(model, rigid_group(model, d.link), poses, False, scale, normals) for d in doors
     }
-    found = find_compartments(body, door_pieces, front, scale)
-    return [Space(f"space{i + 1}", body_links[0], Box(_vec(c.lo), _vec(c.hi)), c.doors) for i, c in enumerate(found)]
+    return body, door_pieces
+
+
+def shut_pieces(model: PartNetModel, geometry: "ModelGeometry") -> tuple[Pieces, dict[str, Pieces]]:
+    """The collision pieces of a fridge's body and of each door, shut, in the model's root frame (model
+    units), exactly as the simulation builds them: what its compartments were found in."""
+    closed = {j.name: 0.0 for j in model.urdf.joints if j.movable}
+    closed.update({d.joint: d.closed for d in geometry.doors})
+    return _shut_pieces(
+        model, list(geometry.body_links), list(geometry.doors), closed, geometry.scale, dict(geometry.door_normals)
+    )
 
 
 def _top_surfaces(model: PartNetModel, links: list[str], qclosed: dict[str, float]) -> list[Surface]:

@@ -20,6 +20,7 @@ MIN_SIDE = 0.07  # metres: a compartment narrower, shallower or lower than this 
 MARGIN = 0.002  # metres the space keeps from the free region's faces
 FRONT_SHARE = 0.2  # share of a compartment's front face a door must cover to front it
 FLOOR_BAND = 4  # cells below a box within which the top of what it rests on is looked for
+MIN_SUPPORT = 0.9  # share of a compartment's floor that must rest on a body piece
 
 
 @dataclass(frozen=True)
@@ -79,11 +80,27 @@ def find_compartments(
             lo[2] = _floor_top(body, lo, hi, pitch)
             for door, (blo, bhi) in behind_doors(lo, hi, door_bounds, front).items():
                 blo, bhi = blo + MARGIN / scale, bhi - MARGIN / scale
-                if np.all(bhi - blo >= side):
+                # A split between stacked doors where no partition is modelled leaves the upper part
+                # over nothing: food put there would fall, so it is no compartment.
+                if np.all(bhi - blo >= side) and support_share(body, blo, bhi, FLOOR_BAND * pitch) >= MIN_SUPPORT:
                     out.append(Compartment(blo, bhi, (door,), int(region.sum())))
     lateral = np.cross(np.array([0.0, 0.0, 1.0]), front)
     # Bottom first, then from the left as seen from outside.
     return sorted(out, key=lambda c: (round(float(c.lo[2]), 6), -float((c.lo + c.hi) @ lateral)))
+
+
+def support_share(body: list[trimesh.Trimesh], lo: np.ndarray, hi: np.ndarray, depth: float, rays: int = 10) -> float:
+    """Share of a box's floor (a rays x rays grid) that a body piece's top lies under, at most `depth` below."""
+    u = (np.arange(rays) + 0.5) / rays
+    x, y = np.meshgrid(lo[0] + u * (hi[0] - lo[0]), lo[1] + u * (hi[1] - lo[1]), indexing="ij")
+    xy = np.c_[x.ravel(), y.ravel()]
+    supported = np.zeros(len(xy), dtype=bool)
+    for piece in body:
+        (plo, phi) = piece.bounds
+        if phi[2] >= lo[2] - depth and plo[2] <= lo[2] and np.all(plo[:2] < hi[:2]) and np.all(phi[:2] > lo[:2]):
+            top = cavities.top_under(piece, xy)
+            supported |= (top >= lo[2] - depth) & (top <= lo[2] + 1e-9)
+    return float(supported.mean())
 
 
 def _floor_top(body: list[trimesh.Trimesh], lo: np.ndarray, hi: np.ndarray, pitch: float) -> float:

@@ -92,6 +92,43 @@ BODY_LINKS = (
 )  # fmt: skip
 
 
+def _hand_model(
+    planner: mplib.Planner, robot: RobotShapes, q: np.ndarray
+) -> list[tuple[str, _Piece, fcl.CollisionObject]]:
+    """The hand's shapes at configuration q as pieces in the gripper frame (link, piece, a movable FCL object)."""
+    robot.place(q)
+    model = planner.pinocchio_model
+    model.compute_forward_kinematics(np.asarray(q, dtype=np.float64))
+    gripper = model.get_link_pose(planner.move_group_link_id)
+    to_gripper = sapien.Pose(gripper[:3], gripper[3:]).inv().to_transformation_matrix()
+    out = []
+    for link, obj, centre, radius in zip(robot.links, robot.objects, robot.local_centres, robot.radii, strict=True):
+        if link in HAND_LINKS:
+            m = np.eye(4)
+            m[:3, :3], m[:3, 3] = obj.get_rotation(), obj.get_translation()
+            piece = _Piece(obj.get_collision_geometry(), sapien.Pose(to_gripper @ m), centre, float(radius))
+            out.append((link, piece, fcl.CollisionObject(piece.geometry, np.zeros(3), np.array([1.0, 0, 0, 0]))))
+    return out
+
+
+def _vertices(hand: list[tuple[str, _Piece, fcl.CollisionObject]]) -> np.ndarray:
+    clouds = []
+    for _, piece, _ in hand:
+        m = piece.local_pose.to_transformation_matrix()
+        vertices = np.asarray(piece.geometry.get_vertices())  # type: ignore[attr-defined]  # Fetch's hand: convex hulls
+        clouds.append(vertices @ m[:3, :3].T + m[:3, 3])
+    return np.concatenate(clouds)
+
+
+@lru_cache(maxsize=1)
+def hand_height() -> float:
+    """How tall Fetch's hand is, wrist included, held level (metres): what a compartment must clear."""
+    planner = _planner()
+    robot = RobotShapes(planner.robot)
+    z = _vertices(_hand_model(planner, robot, np.zeros(len(planner.user_joint_names))))[:, 2]
+    return float(z.max() - z.min())
+
+
 def _ignored(name: str, ignore: tuple[str, ...]) -> bool:
     return any(name.startswith(i) for i in ignore)
 
@@ -119,6 +156,7 @@ class CollisionWorld:
         self._held: list[tuple[_Piece, fcl.CollisionObject, np.ndarray]] = []  # piece, object, pose in gripper
         self._q0 = self.from_sapien(built.robot.get_qpos())
         self._hands: dict[int, list[tuple[str, _Piece, fcl.CollisionObject]]] = {}  # by finger opening, 0.1 mm
+        self._hand_vertices: dict[int, np.ndarray] = {}  # the hand's hull vertices in the gripper frame, likewise
         self._body = np.array([link in BODY_LINKS for link in self.robot.links])
         self.sync()
 
@@ -234,19 +272,7 @@ class CollisionWorld:
         return [Collision(f"held:{self.held}", owner) for owner in sorted(hits)]
 
     def _hand_model(self, q: np.ndarray) -> list[tuple[str, _Piece, fcl.CollisionObject]]:
-        """The hand's shapes as pieces in the gripper frame (link, piece, a movable FCL object)."""
-        self.robot.place(q)
-        to_gripper = self.end_effector_pose(q).inv().to_transformation_matrix()
-        out = []
-        for link, obj, centre, radius in zip(
-            self.robot.links, self.robot.objects, self.robot.local_centres, self.robot.radii, strict=True
-        ):
-            if link in HAND_LINKS:
-                m = np.eye(4)
-                m[:3, :3], m[:3, 3] = obj.get_rotation(), obj.get_translation()
-                piece = _Piece(obj.get_collision_geometry(), sapien.Pose(to_gripper @ m), centre, float(radius))
-                out.append((link, piece, fcl.CollisionObject(piece.geometry, np.zeros(3), np.array([1.0, 0, 0, 0]))))
-        return out
+        return _hand_model(self.planner, self.robot, q)
 
     def _hand_at(self, fingers: float) -> list[tuple[str, _Piece, fcl.CollisionObject]]:
         key = round(fingers * 1e4)
@@ -256,6 +282,17 @@ class CollisionWorld:
                 q[self.index(name)] = key / 1e4
             self._hands[key] = self._hand_model(q)
         return self._hands[key]
+
+    def _hand_points(self, fingers: float) -> np.ndarray:
+        key = round(fingers * 1e4)
+        if key not in self._hand_vertices:
+            self._hand_vertices[key] = _vertices(self._hand_at(fingers))
+        return self._hand_vertices[key]
+
+    def hand_lowest(self, gripper: sapien.Pose, fingers: float = 0.0) -> float:
+        """World height of the hand's lowest point were the gripper at `gripper` (fingers at `fingers`)."""
+        m = gripper.to_transformation_matrix()
+        return float((self._hand_points(fingers) @ m[2, :3] + m[2, 3]).min())
 
     def hand_collisions(
         self, gripper: sapien.Pose, ignore: tuple[str, ...] = (), held: bool = True, fingers: float = 0.0

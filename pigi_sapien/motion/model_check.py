@@ -11,9 +11,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pigi_sapien.assets.catalog import CatalogEntry, entry_geometry, load_model
-from pigi_sapien.assets.geometry import rigid_group
-from pigi_sapien.assets.spaces import free_share, placed_pieces
+from pigi_sapien.assets.geometry import shut_pieces
+from pigi_sapien.assets.spaces import free_share
 from pigi_sapien.motion.handle_fit import HandleGrasp, fit_handle
+from pigi_sapien.robot.fetch import HAND_ROOM
 
 MIN_FREE = 0.999  # a space with more of its volume inside the body's pieces than this allows is reported
 
@@ -35,6 +36,7 @@ class SpaceReport:
     floor: float  # metres above the model's lowest point
     doors: tuple[str, ...]
     free: float  # share of its volume outside the body's collision pieces
+    hand: bool  # tall enough for Fetch's hand to reach in level and set food down (`fetch.HAND_ROOM`)
 
 
 @dataclass
@@ -59,26 +61,22 @@ def check_model(entry: CatalogEntry) -> ModelReport:
     if geometry.kind != "fridge":
         return report
     model = load_model(entry.path)
-    closed = {j.name: 0.0 for j in model.urdf.joints if j.movable}
-    closed.update({d.joint: d.closed for d in geometry.doors})
-    poses = model.urdf.link_poses(closed)
-    normals = dict(geometry.door_normals)
+    body, door_pieces = shut_pieces(model, geometry)
     s = geometry.scale
     assert geometry.front is not None
     front = np.array(geometry.front)
     for door in geometry.doors:
-        pieces = placed_pieces(model, rigid_group(model, door.link), poses, False, s, normals)
-        fit = fit_handle([np.asarray(p.vertices) * s for p in pieces], door, front, np.eye(4))
+        fit = fit_handle([np.asarray(p.vertices) * s for p in door_pieces[door.name]], door, front, np.eye(4))
         grip = f"fits (closes to {2000 * fit.closed:.0f} mm)" if isinstance(fit, HandleGrasp) else fit
         swing = (door.closed, door.open_limit)
         report.doors.append(
             DoorReport(door.name, door.joint, swing, door.handle_note, grip, isinstance(fit, HandleGrasp))
         )
-    body = placed_pieces(model, list(geometry.body_links), poses, True, s, normals)
     for space in geometry.spaces:
         free = free_share(np.array(space.box.lo) / s, np.array(space.box.hi) / s, body)
         floor = space.box.lo[2] - geometry.bounds.lo[2]
-        report.spaces.append(SpaceReport(space.name, tuple(float(v) for v in space.box.size), floor, space.doors, free))  # type: ignore[arg-type]
+        size = tuple(float(v) for v in space.box.size)
+        report.spaces.append(SpaceReport(space.name, size, floor, space.doors, free, size[2] >= HAND_ROOM))  # type: ignore[arg-type]
     report.verdict = _verdict(report)
     return report
 
@@ -91,6 +89,8 @@ def _verdict(report: ModelReport) -> str:
         return f"collision pieces inside {', '.join(crowded)}"
     pullable = {d.name for d in report.doors if d.pullable}
     reachable = [s.name for s in report.spaces if set(s.doors) & pullable]
+    if reachable and not any(s.hand for s in report.spaces if s.name in reachable):
+        return f"no compartment behind a door the hand can pull is tall enough for the hand ({HAND_ROOM:.2f} m)"
     if not reachable:
         reasons = "; ".join(f"{d.name}: {d.grip}" for d in report.doors)
         return f"no door the hand can pull open ({reasons})"
@@ -100,7 +100,7 @@ def _verdict(report: ModelReport) -> str:
 def format_report(report: ModelReport) -> str:
     w, d, h = report.size
     lines = [
-        f"{report.key}  ({report.kind}, scale {report.scale:.3f}, {w:.2f} x {d:.2f} x {h:.2f} m): {report.verdict}"
+        f"{report.key}  ({report.kind}, scale {report.scale:.3g}, {w:.2f} x {d:.2f} x {h:.2f} m): {report.verdict}"
     ]
     for door in report.doors:
         lines.append(
@@ -111,6 +111,7 @@ def format_report(report: ModelReport) -> str:
         sx, sy, sz = space.size
         lines.append(
             f"  {space.name}: {sx:.2f} x {sy:.2f} x {sz:.2f} m, floor {space.floor:.2f} m, behind "
-            f"{', '.join(space.doors)}, {100 * space.free:.1f}% free of the body's pieces"
+            f"{', '.join(space.doors)}, {100 * space.free:.1f}% free of the body's pieces, "
+            + ("room for the hand" if space.hand else f"too low for the hand ({HAND_ROOM:.2f} m)")
         )
     return "\n".join(lines)

@@ -20,6 +20,7 @@ from pigi_sapien.world.crops import entity_points
 
 PREGRASP = 0.12  # metres back along the approach
 APPROACH_CHECKS = (0.0, 0.04, 0.08)  # distances back from the grasp where the hand alone is checked (food allowed)
+FLOOR_CLEARANCE = 0.005  # metres the hand should keep above the bottom of the food it holds
 
 
 @dataclass
@@ -52,6 +53,16 @@ def hand_contacts(world: CollisionWorld, grasp: sapien.Pose, opening: float) -> 
         if hits:
             return hits
     return []
+
+
+def _clearing_floor(world: CollisionWorld, level: sapien.Pose, bottom: float) -> list[sapien.Pose]:
+    """The level side grasp raised until the whole hand clears the food's bottom, when it does not already.
+
+    Fetch's wrist is 10 cm across: a level grasp low on a small item puts it below the item's bottom, which
+    works only where the wrist hangs over an edge (a table's). Raised, the food can be set down on, or
+    taken from, any floor (a fridge's), as far as the fingers still hold it (`closing_width` decides)."""
+    rise = bottom + FLOOR_CLEARANCE - world.hand_lowest(level)
+    return [sapien.Pose(np.asarray(level.p) + np.array([0.0, 0.0, rise]), level.q)] if rise > 0 else []
 
 
 def plan_grasp(
@@ -87,6 +98,7 @@ def plan_grasp(
     for i in range(samples):
         approach = approaches[i % len(approaches)]
         grasps = side_grasps(centre, extents, approach, rng, n=3)
+        grasps += _clearing_floor(world, grasps[0], float(lo[2]))
         long_yaw = _long_axis_yaw(points, approach)
         if long_yaw is not None:
             # Approach along the food's long side so the fingers close across its narrow one.
@@ -110,6 +122,15 @@ def plan_grasp(
                 free.append((grasp, closed, opening))
         if not free:
             continue
+        # Grasps whose hand stays above the food's bottom first: the food can then be put down on any
+        # floor, however deep, not only near an edge the wrist hangs over (a table's, where it was picked).
+        # Otherwise in random order: a rebinding after a failed place (a lip, a low ceiling) then tries
+        # another kind of grasp rather than the same one again.
+        order = rng.permutation(len(free))
+        free = [
+            free[k]
+            for k in sorted(order, key=lambda k: world.hand_lowest(free[k][0], free[k][2]) < lo[2] + FLOOR_CLEARANCE)
+        ]
         seed = free_seed(world, q, centre, approach, rng)
         if isinstance(seed, IKResult):
             failures.append(seed)

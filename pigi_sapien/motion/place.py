@@ -6,6 +6,7 @@ import math
 import numpy as np
 import sapien
 
+from pigi_sapien.assets.geometry import PLACE_MARGIN
 from pigi_sapien.motion import fingers
 from pigi_sapien.motion.collision_world import Collision
 from pigi_sapien.motion.context import Context
@@ -61,21 +62,16 @@ def sample_placement(ctx: Context, food: str, region: str) -> sapien.Pose | None
     food_pose = ctx.built.actors[food].pose
     blo, bhi = object_box(ctx.built, food)
     radius = float(np.hypot(*(bhi - blo)[:2])) / 2
-    a, b = lo + radius + 0.01, hi - radius - 0.01
+    a, b = lo + radius + PLACE_MARGIN, hi - radius - PLACE_MARGIN
     if np.any(a >= b):
         return None
+    if ":" in region:
+        owner, name = region.split(":")
+        space = next(s for s in object_geometry(ctx.built.spec.object(owner)).spaces if s.name == name)
+        if not space.holds(bhi - blo):  # food goes in no higher than the space allows
+            return None
     local = ctx.rng.uniform(a, b)
     world = frame * sapien.Pose([local[0], local[1], z])
-    if ":" in region:
-        # Food goes in no higher than the space allows.
-        height = float(bhi[2] - blo[2])
-        space = next(
-            s
-            for s in object_geometry(ctx.built.spec.object(region.split(":")[0])).spaces
-            if s.name == region.split(":")[1]
-        )
-        if height > space.box.size[2] - 0.02:
-            return None
     base_xy = ctx.q[[ctx.world.index("root_x_axis_joint"), ctx.world.index("root_y_axis_joint")]]
     want = approach_yaw(ctx.built, region, np.asarray(world.p), base_xy) + float(ctx.rng.uniform(-0.3, 0.3))
     gripper_now = food_pose * ctx.held.grasp_in_object
@@ -122,18 +118,32 @@ def _arm_ik(
     return result.q
 
 
-def hand_contacts(ctx: Context, gripper: sapien.Pose, holding: float, release: float) -> list[Collision]:
-    """What the hand alone hits: closed on the food (`holding`), from above-and-behind down to the release
-    pose; then opened (`release`) there and backing away, without the food. Checked before IK: no arm
-    configuration avoids these. (The released food itself is checked against the open hand once it is
-    an obstacle again, on the real retreat.)"""
-    above = lifted(gripper, LIFT)
-    for pose in (gripper, above, *(offset(above, d) for d in (*APPROACH_CHECKS[1:], PREGRASP))):
+# Heights (metres) the held food comes in at over its placement, lowest first: higher ones carry it over a
+# lip at a compartment's front (MiniFridge/11231's is 55 mm tall) and let it down inside. The hand goes
+# back out the same way, open.
+LIFTS = (LIFT, 0.06, 0.1)
+
+
+def _way_in(gripper: sapien.Pose, lift: float) -> list[sapien.Pose]:
+    """Gripper poses from the placement up to `lift` (every LIFT) and back out to the pre-placement pose."""
+    rise = [lifted(gripper, h) for h in (*np.arange(LIFT, lift - 1e-6, LIFT), lift)]
+    return [gripper, *rise, *(offset(rise[-1], d) for d in (*APPROACH_CHECKS[1:], PREGRASP))]
+
+
+def hand_contacts(
+    ctx: Context, gripper: sapien.Pose, holding: float, release: float, lift: float = LIFT
+) -> list[Collision]:
+    """What the hand alone hits: closed on the food (`holding`), coming in from behind, `lift` above the
+    release pose, and down to it; then opened (`release`) there and going out the same way, without the
+    food. Checked before IK: no arm configuration avoids these. (The released food itself is checked
+    against the open hand once it is an obstacle again, on the real retreat.)"""
+    way = _way_in(gripper, lift)
+    for pose in way:
         hits = ctx.world.hand_collisions(pose, fingers=holding)
         if hits:
             return hits
-    for distance in (0.0, *APPROACH_CHECKS[1:], PREGRASP):
-        hits = ctx.world.hand_collisions(offset(gripper, distance), held=False, fingers=release)
+    for pose in way:
+        hits = ctx.world.hand_collisions(pose, held=False, fingers=release)
         if hits:
             return hits
     return []
@@ -149,8 +159,9 @@ def _free_placement(
     fixed: sapien.Pose | None,
     failures: list[IKResult],
     causes: dict[str, int],
-) -> tuple[sapien.Pose, sapien.Pose] | None:
-    """A placement and the gripper pose there, with the hand check passed (draws are cheap: no IK)."""
+) -> tuple[sapien.Pose, sapien.Pose, float] | None:
+    """A placement, the gripper pose there and the lift it comes in at, with the hand check passed (draws
+    are cheap: no IK)."""
     assert ctx.held is not None
     for _ in range(1 if fixed is not None else PLACEMENT_DRAWS):
         placement = fixed if fixed is not None else sample_placement(ctx, food, region)
@@ -159,11 +170,12 @@ def _free_placement(
             continue
         gripper = placement * ctx.held.grasp_in_object
         holding = finger_joint(ctx.world.joint_names, ctx.q)
-        blocked = hand_contacts(ctx, gripper, holding, release_opening(holding))
-        if blocked:
-            failures.append(IKResult(None, "collision", blocked))
-            continue
-        return placement, gripper
+        blocked: list[Collision] = []
+        for lift in LIFTS:
+            blocked = hand_contacts(ctx, gripper, holding, release_opening(holding), lift)
+            if not blocked:
+                return placement, gripper, lift
+        failures.append(IKResult(None, "collision", blocked))
     return None
 
 
@@ -185,14 +197,14 @@ def bind_place(
         drawn = _free_placement(ctx, food, region, fixed, failures, causes)
         if drawn is None:
             continue
-        placement, gripper = drawn
+        placement, gripper, lift = drawn
         robot_independent = False
         at_q = _reach(ctx, region, gripper, failures)
         if at_q is None:
             continue
-        above_q = _arm_ik(ctx, lifted(gripper, LIFT), at_q, failures)
+        above_q = _arm_ik(ctx, lifted(gripper, lift), at_q, failures)
         before_q = (
-            _arm_ik(ctx, offset(lifted(gripper, LIFT), PREGRASP), above_q, failures) if above_q is not None else None
+            _arm_ik(ctx, offset(lifted(gripper, lift), PREGRASP), above_q, failures) if above_q is not None else None
         )
         if above_q is None or before_q is None:
             continue
@@ -204,11 +216,13 @@ def bind_place(
             continue
         carrying = ctx.snapshot()
         ctx.world.detach()  # the food is an obstacle again: the opening and the retreat must clear it
-        open_q = with_fingers(ctx.world.joint_names, at_q, release_opening(finger_joint(ctx.world.joint_names, at_q)))
+        opening = release_opening(finger_joint(ctx.world.joint_names, at_q))
+        # Out the way it came in, the hand open: up, then back (the arm as on the way in).
+        open_q, risen_q, away_q = (with_fingers(ctx.world.joint_names, q, opening) for q in (at_q, above_q, before_q))
         release = straight_path(ctx.world, at_q, open_q)[0]
-        away_q = _arm_ik(ctx, offset(gripper, PREGRASP), open_q, failures) if release is not None else None
-        retreat = straight_path(ctx.world, open_q, away_q)[0] if away_q is not None else None
-        if release is None or away_q is None or retreat is None:
+        rise = straight_path(ctx.world, open_q, risen_q)[0] if release is not None else None
+        retreat = straight_path(ctx.world, risen_q, away_q)[0] if rise is not None else None
+        if release is None or rise is None or retreat is None:
             ctx.world.attach(food, grasp_in_object)
             causes["no retreat"] = causes.get("no retreat", 0) + 1
             continue
@@ -216,7 +230,7 @@ def bind_place(
         # Let go, the food drops its few millimetres and settles long before the hand is back out: the
         # retreat must clear it where it came to rest.
         ctx.world.sync([food])
-        if settled and straight_path(ctx.world, open_q, away_q)[0] is None:
+        if settled and straight_path(ctx.world, open_q, risen_q)[0] is None:
             settled, why = False, "retreat hits the settled food"
         else:
             why = "unstable placement"
@@ -239,8 +253,12 @@ def bind_place(
                 Segment("approach", approach, held=food, state=carrying),
                 Segment("lower", lower, held=food, state=carrying),
                 Segment("release", release),
+                Segment("rise", rise, state=released),
                 Segment("retreat", retreat, state=released),
             ],
             changed=frozenset({food}),
         )
+    if robot_independent and not failures and set(causes) == {"no room"}:
+        # The food is too wide or too tall for the space whatever its grasp: no earlier action can help.
+        return Failure("no room", causes, blockers=frozenset())
     return Failure.summarise(failures, causes, blockers={food} if robot_independent else None)

@@ -39,6 +39,10 @@ END_EFFECTOR = "gripper_link"
 # Arm folded beside the torso. The classic Fetch tuck (1.32, 1.4, -0.2, 1.72, 0, 1.66, 0) touches the
 # torso's convex hull in mplib, so the start pose folds the arm the other way, clear of it.
 TUCKED_ARM = (1.32, 0.7, 0.0, -2.0, 0.0, -0.57, 0.0)
+# The least height of a compartment in which the hand can set food down and take it again: the hand held
+# level (its wrist, 10.4 cm across, is its tallest part), 5 mm under it and the 25 mm lift above. Measured
+# on the collision hulls: tests/motion/test_pick.py checks it against `collision_world.hand_height`.
+HAND_ROOM = 0.134  # metres
 # How far (metres) any point of the robot, or of food up to 15 cm beyond the fingers, can move per unit
 # change of each joint: a bound on the sweep of a joint-space step. Measured by finite differences over
 # 300 random arm configurations on the collision hulls (yaw 1.13, shoulder pan 1.13, lift 1.01, upper-arm

@@ -11,10 +11,10 @@ import math
 import numpy as np
 
 from pigi_sapien.assets.catalog import CatalogEntry, entry_geometry, find_entry, resolve_root, select
-from pigi_sapien.assets.geometry import ModelGeometry
+from pigi_sapien.assets.geometry import ModelGeometry, Space
 from pigi_sapien.config.task import ModelPool, TaskConfig
 from pigi_sapien.errors import ConfigError, PigiError, SceneError
-from pigi_sapien.robot.fetch import TUCKED_ARM
+from pigi_sapien.robot.fetch import HAND_ROOM, TUCKED_ARM
 from pigi_sapien.world.spec import CameraSpec, GoalSpec, ModelRef, ObjectSpec, Pose, RobotSpec, SceneSpec
 
 TABLE_GAP = 0.35
@@ -226,6 +226,13 @@ class _Sampler:
         starts = [o for o in foods if (o.support or "").startswith("fridge") == (g.start == "fridge")]
         if not starts:
             raise SceneError(f"no food starts in a {g.start}")
+        # Only problems a Fetch could solve: food where its hand can take it, into a space it fits and the
+        # hand can set it down in (`fetch.HAND_ROOM`).
+        starts = (
+            [o for o in starts if self._space_of(o.support).box.size[2] >= HAND_ROOM] if g.start == "fridge" else starts
+        )
+        if not starts:
+            raise SceneError("no food where the hand can take it")
         obj = starts[int(self.rng.integers(len(starts)))]
         if g.kind == "holding":
             return GoalSpec("holding", obj.name)
@@ -239,13 +246,20 @@ class _Sampler:
                 continue
             if g.target == "other_fridge" and o.name == here:
                 continue
+            size = (object_geometry(obj).rest_bounds or object_geometry(obj).bounds).size
             for space in object_geometry(o).spaces:
                 name = f"{o.name}:{space.name}"
-                if name != obj.support and (g.target != "same_fridge" or o.name == here):
+                room = space.holds(size) and space.box.size[2] >= HAND_ROOM
+                if room and name != obj.support and (g.target != "same_fridge" or o.name == here):
                     spaces.append(name)
         if not spaces:
             raise SceneError("no destination space for the goal")
         return GoalSpec("in", obj.name, spaces[int(self.rng.integers(len(spaces)))])
+
+    def _space_of(self, support: str | None) -> Space:
+        fridge, name = (support or "").split(":")
+        owner = next(o for o in self.objects if o.name == fridge)
+        return next(s for s in object_geometry(owner).spaces if s.name == name)
 
     def _row(self, tops: list[TableTop]) -> tuple[float, float, float]:
         """The row of tables and floor fridges: its x extent and its front edge's y."""

@@ -6,8 +6,8 @@ import trimesh
 
 from pigi_sapien.assets import cavities
 from pigi_sapien.assets.catalog import CatalogEntry, entry_geometry, find_entry, load_catalog, load_model
-from pigi_sapien.assets.geometry import rigid_group
-from pigi_sapien.assets.spaces import MARGIN, behind_doors, free_share, placed_pieces
+from pigi_sapien.assets.geometry import shut_pieces
+from pigi_sapien.assets.spaces import MARGIN, behind_doors, free_share
 from pigi_sapien.paths import PARTNET_ASSETS_DIR, shared_partnet_dir
 
 SHARED = shared_partnet_dir()
@@ -23,18 +23,7 @@ def fridge_entry(key: str) -> CatalogEntry:
 
 
 def _pieces(entry: CatalogEntry) -> tuple[list[trimesh.Trimesh], dict[str, list[trimesh.Trimesh]]]:
-    geometry = entry_geometry(entry)
-    model = load_model(entry.path)
-    closed = {j.name: 0.0 for j in model.urdf.joints if j.movable}
-    closed.update({d.joint: d.closed for d in geometry.doors})
-    poses = model.urdf.link_poses(closed)
-    normals = dict(geometry.door_normals)
-    body = placed_pieces(model, list(geometry.body_links), poses, True, geometry.scale, normals)
-    doors = {
-        d.name: placed_pieces(model, rigid_group(model, d.link), poses, False, geometry.scale, normals)
-        for d in geometry.doors
-    }
-    return body, doors
+    return shut_pieces(load_model(entry.path), entry_geometry(entry))
 
 
 @pytest.mark.parametrize("key", REAL_FRIDGES + GENERATED_FRIDGES)
@@ -56,20 +45,11 @@ def test_every_space_is_free_of_the_collision_pieces(key: str) -> None:
             assert a.iou(b) == 0.0
 
 
-# Known open (issue 10): part of a level's floor in these two lies over a step of the body's pieces.
-FLOATING_FLOORS = {"Fridge/11846", "MiniFridge/10849"}
-
-
-@pytest.mark.parametrize(
-    "key",
-    [
-        pytest.param(k, marks=pytest.mark.xfail(strict=True, reason="floor over a step")) if k in FLOATING_FLOORS else k
-        for k in REAL_FRIDGES + GENERATED_FRIDGES
-    ],
-)
+@pytest.mark.parametrize("key", REAL_FRIDGES + GENERATED_FRIDGES)
 def test_food_rests_on_the_floor_of_every_space(key: str) -> None:
-    """Under every point of a space's floor there is a collision piece just below its margin: food put down
-    there does not fall."""
+    """Straight under (almost) every point of a space's floor a body piece's top lies within its margin and
+    a millimetre: food put down there does not fall. Rays are cast on the pieces' meshes (floors can be
+    far thinner than a millimetre: MiniFridge/10849's is 0.14 mm)."""
     entry = fridge_entry(key)
     geometry = entry_geometry(entry)
     body, _ = _pieces(entry)
@@ -77,22 +57,33 @@ def test_food_rests_on_the_floor_of_every_space(key: str) -> None:
     rng = np.random.default_rng(0)
     for space in geometry.spaces:
         lo, hi = np.array(space.box.lo) / s, np.array(space.box.hi) / s
-        points = np.c_[rng.uniform(lo[:2], hi[:2], size=(200, 2)), np.full(200, lo[2] - (MARGIN + 0.001) / s)]
-        inside = np.zeros(len(points), dtype=bool)
-        for piece in body:
-            inside |= cavities.inside_convex(piece, points)
-        assert inside.mean() > 0.98, f"{space.name}: {100 * (1 - inside.mean()):.0f}% of its floor is over nothing"
+        origins = np.c_[rng.uniform(lo[:2], hi[:2], size=(100, 2)), np.full(100, lo[2])]
+        below = [p for p in body if lo[2] - 0.05 / s < p.bounds[1][2] <= lo[2]]
+        assert below, f"{space.name}: nothing under its floor"
+        points, rays, _ = trimesh.util.concatenate(below).ray.intersects_location(
+            origins, np.tile([0.0, 0.0, -1.0], (100, 1))
+        )
+        held = np.unique(rays[points[:, 2] >= lo[2] - (MARGIN + 0.001) / s])
+        assert len(held) >= 98, f"{space.name}: {100 - len(held)}% of its floor is over nothing"
 
 
 def test_stacked_and_side_by_side_doors_front_their_own_compartments() -> None:
-    stacked = entry_geometry(fridge_entry("Fridge/11846"))  # freezer door over fridge door, no partition modelled
-    fronted = {door for s in stacked.spaces for door in s.doors}
-    assert fronted == {"door1", "door2"} and all(len(s.doors) == 1 for s in stacked.spaces)
-    by_door = {d: [s.box for s in stacked.spaces if d in s.doors] for d in fronted}
+    stacked = entry_geometry(fridge_entry("Fridge/fridge_05"))  # freezer door over fridge door, a divider between
+    by_door = {d: [s.box for s in stacked.spaces if d in s.doors] for d in ("door1", "door2")}
+    assert all(by_door.values()) and all(len(s.doors) == 1 for s in stacked.spaces)
     top, bottom = (max(b.hi[2] for b in by_door[d]) for d in ("door1", "door2"))
     assert top > bottom  # door1 is the upper one
     side = entry_geometry(fridge_entry("Fridge/11299"))  # two doors side by side over one cavity
     assert sorted(d for s in side.spaces for d in s.doors) == ["door1", "door2"]
+
+
+def test_no_compartment_behind_a_door_with_no_floor_behind_it() -> None:
+    """Fridge/11846 models no partition between its freezer and its fridge: behind the upper door there
+    is only the top of one tall cavity, where food would fall to the bottom. Its one compartment is the
+    cavity's, behind the lower door."""
+    geometry = entry_geometry(fridge_entry("Fridge/11846"))
+    assert [s.doors for s in geometry.spaces] == [("door2",)]
+    assert geometry.spaces[0].box.size[2] > 0.8
 
 
 def test_behind_doors_splits_a_box_between_neighbouring_doors() -> None:

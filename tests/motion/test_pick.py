@@ -6,9 +6,11 @@ import numpy as np
 import pytest
 
 from pigi_sapien.config.task import load_task
-from pigi_sapien.motion.collision_world import CollisionWorld
-from pigi_sapien.motion.pick import GraspPlan, plan_grasp
+from pigi_sapien.motion.collision_world import CollisionWorld, hand_height
+from pigi_sapien.motion.pick import FLOOR_CLEARANCE, LIFT, GraspPlan, plan_grasp
 from pigi_sapien.motion.results import Failure
+from pigi_sapien.robot.fetch import HAND_ROOM
+from pigi_sapien.world.crops import entity_points
 from pigi_sapien.world.realise import Realised, realise
 from pigi_sapien.world.sampler import object_geometry
 
@@ -58,3 +60,25 @@ def test_collision_world_names_the_obstacle() -> None:
     table = realised.spec.object("table1").pose.p
     q[world.index("root_x_axis_joint")], q[world.index("root_y_axis_joint")] = table[0], table[1]
     assert "table1" in {c.obstacle for c in world.collisions(q)}
+
+
+def test_hand_room_is_the_hand_with_its_clearance_and_lift() -> None:
+    assert hand_height() == pytest.approx(0.104, abs=0.001)  # Fetch's wrist hull, 10.4 cm across
+    assert pytest.approx(hand_height() + FLOOR_CLEARANCE + LIFT, abs=0.001) == HAND_ROOM
+
+
+def test_a_grasp_for_any_floor_keeps_the_hand_above_the_food() -> None:
+    """On a table the first grasp found is level and low; the hand it puts below the food's bottom would
+    hit any floor the food is set down on. A grasp raised clear of it is offered and tried first."""
+    realised = _closed_fridge_scene(0)
+    world = CollisionWorld(realised.built)
+    food = next(
+        o.name for o in realised.spec.objects if o.kind == "food" and not (o.support or "").startswith("fridge")
+    )
+    points = np.concatenate([entity_points(e) for e in realised.built.segments[food]])
+    q = world.from_sapien(realised.built.robot.get_qpos())
+    plan = plan_grasp(
+        world, realised.built, food, realised.spec.object(food).support or "", q, np.random.default_rng(0)
+    )
+    assert isinstance(plan, GraspPlan), plan
+    assert world.hand_lowest(plan.grasp_world) >= float(points[:, 2].min()) + FLOOR_CLEARANCE - 1e-6
