@@ -122,15 +122,19 @@ def plan_grasp(
                 free.append((grasp, closed, opening))
         if not free:
             continue
-        # Grasps whose hand stays above the food's bottom first: the food can then be put down on any
-        # floor, however deep, not only near an edge the wrist hangs over (a table's, where it was picked).
-        # Otherwise in random order: a rebinding after a failed place (a lip, a low ceiling) then tries
-        # another kind of grasp rather than the same one again.
-        order = rng.permutation(len(free))
-        free = [
-            free[k]
-            for k in sorted(order, key=lambda k: world.hand_lowest(free[k][0], free[k][2]) < lo[2] + FLOOR_CLEARANCE)
-        ]
+        if ":" not in region:
+            # Off a table, grasps whose hand stays above the food's bottom first: the food can then be put
+            # down on any floor, however deep (a fridge's), not only near an edge the wrist hangs over, as
+            # the table's where it lies. Otherwise in random order: a rebinding after a failed place (a
+            # lip, a low ceiling) then tries another kind of grasp rather than the same one again. (Inside
+            # a fridge the level grasp stays first: the hand check has kept the hand off the floor.)
+            order = rng.permutation(len(free))
+            free = [
+                free[k]
+                for k in sorted(
+                    order, key=lambda k: world.hand_lowest(free[k][0], free[k][2]) < lo[2] + FLOOR_CLEARANCE
+                )
+            ]
         seed = free_seed(world, q, centre, approach, rng)
         if isinstance(seed, IKResult):
             failures.append(seed)
