@@ -80,6 +80,12 @@ class Space:
     link: str
     box: Box
     doors: tuple[str, ...]  # doors in front of it
+    opening: float = 0.0  # metres: the tallest clear way in through its front (a lip or panel lowers it)
+
+    @property
+    def reach_height(self) -> float:
+        """How tall a hand may be to reach in and set something down: the space's height or its opening."""
+        return min(float(self.box.size[2]), self.opening)
 
     def holds(self, size: np.ndarray) -> bool:
         """Whether an object of this size (metres, upright) fits inside, at any yaw, with the margins a
@@ -283,7 +289,10 @@ def _spaces(
     normals = dict(door_normals(model, doors, qclosed, front))
     body, door_pieces = _shut_pieces(model, body_links, doors, qclosed, scale, normals)
     found = find_compartments(body, door_pieces, front, scale)
-    return [Space(f"space{i + 1}", body_links[0], Box(_vec(c.lo), _vec(c.hi)), c.doors) for i, c in enumerate(found)]
+    return [
+        Space(f"space{i + 1}", body_links[0], Box(_vec(c.lo), _vec(c.hi)), c.doors, c.opening)
+        for i, c in enumerate(found)
+    ]
 
 
 Pieces = list[trimesh.Trimesh]
@@ -370,7 +379,7 @@ def _scaled(obj: object, s: float) -> object:
             _scaled(obj.handle_box, s) if obj.handle_box is not None else None,  # type: ignore[arg-type]
         )
     if isinstance(obj, Space):
-        return Space(obj.name, obj.link, _scaled(obj.box, s), obj.doors)  # type: ignore[arg-type]
+        return Space(obj.name, obj.link, _scaled(obj.box, s), obj.doors, obj.opening * s)  # type: ignore[arg-type]
     if isinstance(obj, Surface):
         return Surface(
             obj.name, obj.link, (obj.lo[0] * s, obj.lo[1] * s), (obj.hi[0] * s, obj.hi[1] * s), obj.z * s, obj.space

@@ -56,7 +56,10 @@ def from_dict(d: dict[str, Any]) -> ModelGeometry:
         Door(**{k: _tuples(v) for k, v in door.items() if k != "handle_box"}, handle_box=_box(door["handle_box"]))
         for door in d["doors"]
     )
-    spaces = tuple(Space(s["name"], s["link"], _box(s["box"]), _tuples(s["doors"])) for s in d["spaces"])  # type: ignore[arg-type]
+    spaces = tuple(
+        Space(s["name"], s["link"], _box(s["box"]), _tuples(s["doors"]), s["opening"])  # type: ignore[arg-type]
+        for s in d["spaces"]
+    )
     surfaces = tuple(Surface(**{k: _tuples(v) for k, v in s.items()}) for s in d["surfaces"])
     return ModelGeometry(
         **plain,

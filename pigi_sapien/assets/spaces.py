@@ -29,6 +29,7 @@ class Compartment:
     hi: np.ndarray
     doors: tuple[str, ...]  # names of the doors in front of it
     cells: int  # size of the free region it was found in
+    opening: float  # height of the clear way in through its front (`front_opening`), model units
 
 
 def placed_pieces(
@@ -83,10 +84,42 @@ def find_compartments(
                 # A split between stacked doors where no partition is modelled leaves the upper part
                 # over nothing: food put there would fall, so it is no compartment.
                 if np.all(bhi - blo >= side) and support_share(body, blo, bhi, FLOOR_BAND * pitch) >= MIN_SUPPORT:
-                    out.append(Compartment(blo, bhi, (door,), int(region.sum())))
+                    opening = front_opening(body, blo, bhi, front, pitch)
+                    out.append(Compartment(blo, bhi, (door,), int(region.sum()), opening))
     lateral = np.cross(np.array([0.0, 0.0, 1.0]), front)
     # Bottom first, then from the left as seen from outside.
     return sorted(out, key=lambda c: (round(float(c.lo[2]), 6), -float((c.lo + c.hi) @ lateral)))
+
+
+def front_opening(body: list[trimesh.Trimesh], lo: np.ndarray, hi: np.ndarray, front: np.ndarray, step: float) -> float:
+    """The tallest clear way in through a box's front: between its front face and the body's front face
+    (`front`, the outward direction, along one axis), the longest run of heights at which most of the
+    width is free of the body's pieces (a lip or a panel in front of a compartment lowers it; a post
+    does not)."""
+    axis = int(np.argmax(np.abs(front)))
+    side = next(a for a in range(2) if a != axis)
+    sign = float(np.sign(front[axis]))
+    face = hi[axis] if sign > 0 else lo[axis]
+    reach = max(max(p.bounds[0][axis] * sign, p.bounds[1][axis] * sign) for p in body)  # the body's front
+    depths = np.arange(0.0, max(0.0, reach - face * sign) + step, step)
+    heights = np.arange(lo[2], hi[2], step / 2)
+    across = lo[side] + (np.arange(9) + 0.5) / 9 * (hi[side] - lo[side])
+    d, z, y = np.meshgrid(depths, heights, across, indexing="ij")
+    points = np.zeros((d.size, 3))
+    points[:, axis] = face + sign * d.ravel()
+    points[:, side], points[:, 2] = y.ravel(), z.ravel()
+    inside = np.zeros(len(points), dtype=bool)
+    for piece in body:
+        near = np.all((points >= piece.bounds[0]) & (points <= piece.bounds[1]), axis=1)
+        if near.any():
+            inside[near] |= cavities.inside_convex(piece, points[near])
+    blocked_across = inside.reshape(d.shape).any(axis=0)  # (height, across): blocked at some depth
+    clear = blocked_across.mean(axis=1) <= 0.5
+    best = run = 0
+    for free in clear:
+        run = run + 1 if free else 0
+        best = max(best, run)
+    return float(min(best * (step / 2), hi[2] - lo[2]))
 
 
 def support_share(body: list[trimesh.Trimesh], lo: np.ndarray, hi: np.ndarray, depth: float, rays: int = 10) -> float:

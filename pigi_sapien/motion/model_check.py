@@ -36,7 +36,8 @@ class SpaceReport:
     floor: float  # metres above the model's lowest point
     doors: tuple[str, ...]
     free: float  # share of its volume outside the body's collision pieces
-    hand: bool  # tall enough for Fetch's hand to reach in level and set food down (`fetch.HAND_ROOM`)
+    opening: float  # metres: the tallest clear way in through its front
+    hand: bool  # tall and open enough for Fetch's hand to reach in level and set food down (`fetch.HAND_ROOM`)
 
 
 @dataclass
@@ -75,8 +76,9 @@ def check_model(entry: CatalogEntry) -> ModelReport:
     for space in geometry.spaces:
         free = free_share(np.array(space.box.lo) / s, np.array(space.box.hi) / s, body)
         floor = space.box.lo[2] - geometry.bounds.lo[2]
-        size = tuple(float(v) for v in space.box.size)
-        report.spaces.append(SpaceReport(space.name, size, floor, space.doors, free, size[2] >= HAND_ROOM))  # type: ignore[arg-type]
+        w, d, h = (float(v) for v in space.box.size)
+        hand = space.reach_height >= HAND_ROOM
+        report.spaces.append(SpaceReport(space.name, (w, d, h), floor, space.doors, free, space.opening, hand))
     report.verdict = _verdict(report)
     return report
 
@@ -112,6 +114,7 @@ def format_report(report: ModelReport) -> str:
         lines.append(
             f"  {space.name}: {sx:.2f} x {sy:.2f} x {sz:.2f} m, floor {space.floor:.2f} m, behind "
             f"{', '.join(space.doors)}, {100 * space.free:.1f}% free of the body's pieces, "
+            + f"opening {space.opening:.2f} m, "
             + ("room for the hand" if space.hand else f"too low for the hand ({HAND_ROOM:.2f} m)")
         )
     return "\n".join(lines)

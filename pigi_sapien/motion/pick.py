@@ -2,6 +2,7 @@
 then the move there, the approach, the lift and the retreat with the food attached."""
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -55,6 +56,9 @@ def hand_contacts(world: CollisionWorld, grasp: sapien.Pose, opening: float) -> 
     return []
 
 
+GraspCheck = Callable[[sapien.Pose, float], bool]  # (grasp in the food's frame, finger joint holding it) -> usable
+
+
 def _clearing_floor(world: CollisionWorld, level: sapien.Pose, bottom: float) -> list[sapien.Pose]:
     """The level side grasp raised until the whole hand clears the food's bottom, when it does not already.
 
@@ -73,6 +77,7 @@ def plan_grasp(
     q: np.ndarray,
     rng: np.random.Generator,
     samples: int = 12,
+    then: "GraspCheck | None" = None,
 ) -> GraspPlan | Failure:
     """Sample base configurations and grasps until grasp and pre-grasp are both reachable and free.
 
@@ -135,6 +140,13 @@ def plan_grasp(
                     order, key=lambda k: world.hand_lowest(free[k][0], free[k][2]) < lo[2] + FLOOR_CLEARANCE
                 )
             ]
+        if then is not None:
+            # Grasps the next action can use first (the place it carries the food to: `bind_place` can
+            # free the hand there), the others after them.
+            usable = [then(food_pose.inv() * f[0], f[1]) for f in free]
+            free = [f for f, ok in zip(free, usable, strict=True) if ok] + [
+                f for f, ok in zip(free, usable, strict=True) if not ok
+            ]
         seed = free_seed(world, q, centre, approach, rng)
         if isinstance(seed, IKResult):
             failures.append(seed)
@@ -180,13 +192,16 @@ def _lift_and_retreat(
     return (lift_path, retreat, back.q) if retreat is not None else None
 
 
-def bind_pick(ctx: Context, food: str, region: str, attempts: int = 3) -> Binding | Failure:
-    """Move to a base configuration, reach in, grasp, lift and back out with the food."""
+def bind_pick(
+    ctx: Context, food: str, region: str, attempts: int = 3, then: "GraspCheck | None" = None
+) -> Binding | Failure:
+    """Move to a base configuration, reach in, grasp, lift and back out with the food; with `then`, the
+    grasps it accepts (those the next action can use) are tried first."""
     causes: dict[str, int] = {}
     last: Failure | None = None
     for _ in range(attempts):
         ctx.samples += 1
-        plan = plan_grasp(ctx.world, ctx.built, food, region, ctx.q, ctx.rng)
+        plan = plan_grasp(ctx.world, ctx.built, food, region, ctx.q, ctx.rng, then=then)
         if isinstance(plan, Failure):
             if plan.blockers is not None:
                 return plan  # more samples come from the same blocked set

@@ -14,7 +14,7 @@ from pigi_sapien.motion.fingers import finger_joint, with_fingers
 from pigi_sapien.motion.grasps import offset
 from pigi_sapien.motion.kinematics import IKResult, solve_ik
 from pigi_sapien.motion.paths import plan_path, straight_path
-from pigi_sapien.motion.pick import APPROACH_CHECKS, LIFT, PREGRASP, lifted
+from pigi_sapien.motion.pick import APPROACH_CHECKS, LIFT, PREGRASP, GraspCheck, lifted
 from pigi_sapien.motion.results import Binding, Failure, Segment
 from pigi_sapien.motion.samplers import approach_yaw, free_seed, object_box
 from pigi_sapien.robot.fetch import ARM_JOINTS
@@ -55,9 +55,14 @@ def _rotz(yaw: float) -> sapien.Pose:
     return sapien.Pose([0, 0, 0], [math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
 
 
-def sample_placement(ctx: Context, food: str, region: str) -> sapien.Pose | None:
-    """A food pose resting on the region's surface, oriented so the held grasp approaches sensibly."""
-    assert ctx.held is not None
+def sample_placement(
+    ctx: Context, food: str, region: str, grasp_in_object: sapien.Pose | None = None
+) -> sapien.Pose | None:
+    """A food pose resting on the region's surface, oriented so the grasp (the held one by default)
+    approaches sensibly."""
+    if grasp_in_object is None:
+        assert ctx.held is not None
+        grasp_in_object = ctx.held.grasp_in_object
     lo, hi, z, frame = region_surface(ctx, region)
     food_pose = ctx.built.actors[food].pose
     blo, bhi = object_box(ctx.built, food)
@@ -74,7 +79,7 @@ def sample_placement(ctx: Context, food: str, region: str) -> sapien.Pose | None
     world = frame * sapien.Pose([local[0], local[1], z])
     base_xy = ctx.q[[ctx.world.index("root_x_axis_joint"), ctx.world.index("root_y_axis_joint")]]
     want = approach_yaw(ctx.built, region, np.asarray(world.p), base_xy) + float(ctx.rng.uniform(-0.3, 0.3))
-    gripper_now = food_pose * ctx.held.grasp_in_object
+    gripper_now = food_pose * grasp_in_object
     turn = _rotz(want - _yaw_of(gripper_now))
     rotated = turn * sapien.Pose([0, 0, 0], food_pose.q)
     bottom = float(food_pose.p[2] - blo[2])  # the lowest point's depth below the origin: yaw-invariant
@@ -150,6 +155,25 @@ def hand_contacts(
 
 
 PLACEMENT_DRAWS = 10  # placements drawn per sample until the hand alone is free there
+LOOKAHEAD_DRAWS = 4  # placements drawn to see whether a grasp can put the food down in a region at all
+
+
+def placeable(ctx: Context, food: str, region: str) -> GraspCheck:
+    """For a pick whose food goes to `region` next: whether a grasp (in the food's frame, and the finger
+    joint holding it) frees the hand alone at some of a few sampled placements there. A grasp that does
+    not is no use to that place (a low compartment wants a level hand, a lip in front a pitched one)."""
+
+    def check(grasp_in_object: sapien.Pose, holding: float) -> bool:
+        for _ in range(LOOKAHEAD_DRAWS):
+            placement = sample_placement(ctx, food, region, grasp_in_object)
+            if placement is None:
+                return False
+            gripper = placement * grasp_in_object
+            if any(not hand_contacts(ctx, gripper, holding, release_opening(holding), lift) for lift in LIFTS):
+                return True
+        return False
+
+    return check
 
 
 def _free_placement(

@@ -21,7 +21,7 @@ from pigi_sapien.domain.terms import Action, Skeleton, is_free
 from pigi_sapien.motion.collision_world import OutOfTime
 from pigi_sapien.motion.context import Context
 from pigi_sapien.motion.pick import bind_pick
-from pigi_sapien.motion.place import bind_place
+from pigi_sapien.motion.place import bind_place, placeable
 from pigi_sapien.motion.pull import bind_pull
 from pigi_sapien.motion.results import Binding, Failure, Segment
 
@@ -67,12 +67,16 @@ class _OutOfBudget(Exception):
     pass
 
 
-def _bind(ctx: Context, problem: Problem, action: Action) -> Binding | Failure:
+def _bind(ctx: Context, problem: Problem, action: Action, after: Action | None = None) -> Binding | Failure:
+    """Bind one manipulation; `after` is the next one of the skeleton (a pick prefers grasps it can use)."""
     if action.name == "pull_open":
         fridge, door = action.objects[0].split(":")
         return bind_pull(ctx, fridge, door)
     if action.name == "pick":
-        return bind_pick(ctx, action.objects[0], action.objects[1])
+        food = action.objects[0]
+        into = after.objects[1] if after is not None and after.name == "place" and after.objects[0] == food else ""
+        then = placeable(ctx, food, into) if ":" in into else None  # into a fridge: a grasp that fits it
+        return bind_pick(ctx, food, action.objects[1], then=then)
     if action.name == "place":
         food, region = action.objects
         pose_symbol = action.values[0]
@@ -117,7 +121,8 @@ def sample_plan(
         for _ in range(budget.retries):
             check_budget()
             before = ctx.snapshot()
-            result = _bind(ctx, problem, skeleton.actions[index])
+            after = skeleton.actions[manipulations[k + 1]] if k + 1 < len(manipulations) else None
+            result = _bind(ctx, problem, skeleton.actions[index], after)
             if isinstance(result, Failure):
                 if index >= deepest[0]:
                     deepest = (index, result)

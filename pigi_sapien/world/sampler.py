@@ -229,7 +229,9 @@ class _Sampler:
         # Only problems a Fetch could solve: food where its hand can take it, into a space it fits and the
         # hand can set it down in (`fetch.HAND_ROOM`).
         starts = (
-            [o for o in starts if self._space_of(o.support).box.size[2] >= HAND_ROOM] if g.start == "fridge" else starts
+            [o for o in starts if self._space_of(o.support).reach_height >= HAND_ROOM]
+            if g.start == "fridge"
+            else starts
         )
         if not starts:
             raise SceneError("no food where the hand can take it")
@@ -249,7 +251,7 @@ class _Sampler:
             size = (object_geometry(obj).rest_bounds or object_geometry(obj).bounds).size
             for space in object_geometry(o).spaces:
                 name = f"{o.name}:{space.name}"
-                room = space.holds(size) and space.box.size[2] >= HAND_ROOM
+                room = space.holds(size) and space.reach_height >= HAND_ROOM
                 if room and name != obj.support and (g.target != "same_fridge" or o.name == here):
                     spaces.append(name)
         if not spaces:

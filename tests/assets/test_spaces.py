@@ -105,3 +105,15 @@ def test_interior_keeps_a_cavity_shut_by_a_door_with_a_gap() -> None:
     occupied[10:11, 1:11, 1:11] = True  # a door one cell in front of the opening
     inner = cavities.interior(occupied)
     assert inner[3:9, 3:9, 3:9].all()
+
+
+def test_a_panel_or_lip_in_front_of_a_compartment_lowers_its_opening() -> None:
+    """MiniFridge/11231 has a 55 mm lip along its compartments' front; Fridge/10905's space6 is closed
+    in front by a panel of the body (a drawer front): no way in at all. Generated fridges are open."""
+    lipped = entry_geometry(fridge_entry("MiniFridge/11231"))
+    for space in lipped.spaces:
+        assert 0.04 < space.box.size[2] - space.opening < 0.08
+    drawer = next(s for s in entry_geometry(fridge_entry("Fridge/10905")).spaces if s.name == "space6")
+    assert drawer.opening < 0.02 and drawer.reach_height < 0.02
+    for key in GENERATED_FRIDGES:
+        assert all(s.opening == pytest.approx(s.box.size[2]) for s in entry_geometry(fridge_entry(key)).spaces)

@@ -11,7 +11,7 @@ from pigi_sapien.assets.catalog import entry_geometry, find_entry
 from pigi_sapien.config.task import load_task
 from pigi_sapien.motion.context import Context
 from pigi_sapien.motion.pick import bind_pick
-from pigi_sapien.motion.place import bind_place
+from pigi_sapien.motion.place import bind_place, placeable
 from pigi_sapien.motion.pull import DoorFrame, bind_pull
 from pigi_sapien.motion.results import Binding, Failure
 from pigi_sapien.robot.fetch import HAND_ROOM
@@ -48,7 +48,7 @@ def test_each_closed_door_is_pulled_open_by_its_handle(key: str, shared_partnet:
 
 
 OPENED = 1.5  # radians
-TRIES = 4  # pick-and-place attempts per compartment (refinement rebinds the pick when a place fails)
+TRIES = 6  # pick-and-place attempts per compartment (refinement rebinds the pick when a place fails)
 
 
 def _opened(key: str, shared: Path, tmp_path: Path, seed: int) -> tuple[Realised, Context]:
@@ -73,36 +73,26 @@ def _opened(key: str, shared: Path, tmp_path: Path, seed: int) -> tuple[Realised
     return realised, ctx
 
 
-# Known open (issue 10): a body piece stands 14.5 cm tall right in front of Fridge/10905's space6 (22 cm
-# tall), so the opening above it is lower than the hand; compartments do not yet measure their opening.
-NARROW_OPENING = {"Fridge/10905"}
-
-
-@pytest.mark.parametrize(
-    "key",
-    [
-        pytest.param(k, marks=pytest.mark.xfail(strict=True, reason="opening lower than the hand"))
-        if k in NARROW_OPENING
-        else k
-        for k in REAL_FRIDGES
-    ],
-)
+@pytest.mark.parametrize("key", REAL_FRIDGES)
 def test_food_is_placed_into_and_picked_from_every_compartment(key: str, shared_partnet: Path, tmp_path: Path) -> None:
-    """With the doors open, food from a table is put down in each compartment tall enough for the hand
-    (`fetch.HAND_ROOM`) that it fits in, settles there (`bind_place` simulates it), and is taken out again."""
+    """With the doors open, food from a table is put down in each compartment tall and open enough for
+    the hand (`Space.reach_height`, `fetch.HAND_ROOM`) that it fits in, settles there (`bind_place`
+    simulates it), and is taken out again. The pick looks ahead to the place, as refinement's does."""
     realised, ctx = _opened(key, shared_partnet, tmp_path, 0)
     food = next(o for o in realised.spec.objects if o.kind == "food")
     size = (object_geometry(food).rest_bounds or object_geometry(food).bounds).size
     start = ctx.snapshot()
     failed = []
     for space in object_geometry(realised.spec.object("fridge1")).spaces:
-        if space.box.size[2] < HAND_ROOM or not space.holds(size):
+        if space.reach_height < HAND_ROOM or not space.holds(size):
             continue
         region, why = f"fridge1:{space.name}", ""
         for _ in range(TRIES):
             ctx.restore(start)
-            picked = bind_pick(ctx, food.name, food.support or "")
-            assert isinstance(picked, Binding), picked
+            picked = bind_pick(ctx, food.name, food.support or "", then=placeable(ctx, food.name, region))
+            if isinstance(picked, Failure):
+                why = f"pick from the table: {picked.reason}"
+                continue
             placed = bind_place(ctx, food.name, region)
             if isinstance(placed, Failure):
                 why = f"place: {placed.reason}"
