@@ -4,6 +4,9 @@ For every problem: BATCH-SORTED-TAMP with the Baseline scorer and a timeout; eve
 time is logged with its outcome. Prints, per task: problems solved within the timeout, median planning
 time, and median per-skeleton refinement time for feasible and for infeasible skeletons.
 
+For tasks on real fridges (`tasks/*_real.yaml`) it also prints the median against the same task on the
+generated fridges and a table per real fridge model.
+
 Results go to OUT/results.jsonl, one line per problem, appended as each finishes, so an interrupted run
 resumes where it stopped. Run: `.venv/bin/python scripts/bench_tamp.py --problems 20 --timeout 300`.
 """
@@ -107,6 +110,36 @@ def main() -> None:
             f"{task:22s} {len(solved):3d}/{len(rows):<4d} {med(plan_times):>14s} {med(feasible):>16s} "  # type: ignore[arg-type]
             f"{med(infeasible):>18s}"
         )
+    real_fridge_summary(args.tasks, done, args.problems)
+
+
+def real_fridge_summary(tasks: list[str], done: dict[tuple[str, int], dict], problems: int) -> None:  # type: ignore[type-arg]
+    """For tasks on real fridges (`*_real`): the median against the same task on generated fridges, and
+    per fridge model the problems it stood in and how many were solved."""
+    medians = {}
+    for task in tasks:
+        solved = [
+            r["planning_seconds"]
+            for (t, s), r in done.items()
+            if t == task and s < problems and r["status"] == "solved"
+        ]
+        medians[task] = statistics.median(solved) if solved else None
+    for task in tasks:
+        base = task.removesuffix("_real")
+        if task.endswith("_real") and medians.get(base) and medians[task]:
+            ratio = medians[task] / medians[base]
+            print(f"{task}: median {medians[task]:.2f} s = {ratio:.2f} x {base}'s {medians[base]:.2f} s")
+    models: dict[str, list[dict]] = {}  # type: ignore[type-arg]
+    for (task, seed), row in sorted(done.items()):
+        if task.endswith("_real") and task in tasks and seed < problems:
+            for key in set(row.get("fridges", [])):
+                models.setdefault(key, []).append(row)
+    if models:
+        print(f"\n{'real fridge model':22s} {'problems':>9s} {'solved':>7s} {'median plan s':>14s}")
+        for key, rows in sorted(models.items()):
+            times = [r["planning_seconds"] for r in rows if r["status"] == "solved"]
+            median = f"{statistics.median(times):.2f}" if times else "-"
+            print(f"{key:22s} {len(rows):9d} {len(times):7d} {median:>14s}")
 
 
 if __name__ == "__main__":

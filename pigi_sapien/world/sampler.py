@@ -227,12 +227,8 @@ class _Sampler:
         if not starts:
             raise SceneError(f"no food starts in a {g.start}")
         # Only problems a Fetch could solve: food where its hand can take it, into a space it fits and the
-        # hand can set it down in (`fetch.HAND_ROOM`).
-        starts = (
-            [o for o in starts if self._space_of(o.support).reach_height >= HAND_ROOM]
-            if g.start == "fridge"
-            else starts
-        )
+        # hand can set it down in (`fetch.HAND_ROOM`), behind a door that is open or that it can pull.
+        starts = [o for o in starts if self._reachable(o.support or "")] if g.start == "fridge" else starts
         if not starts:
             raise SceneError("no food where the hand can take it")
         obj = starts[int(self.rng.integers(len(starts)))]
@@ -251,12 +247,22 @@ class _Sampler:
             size = (object_geometry(obj).rest_bounds or object_geometry(obj).bounds).size
             for space in object_geometry(o).spaces:
                 name = f"{o.name}:{space.name}"
-                room = space.holds(size) and space.reach_height >= HAND_ROOM
+                room = space.holds(size) and self._reachable(name)
                 if room and name != obj.support and (g.target != "same_fridge" or o.name == here):
                     spaces.append(name)
         if not spaces:
             raise SceneError("no destination space for the goal")
         return GoalSpec("in", obj.name, spaces[int(self.rng.integers(len(spaces)))])
+
+    def _reachable(self, region: str) -> bool:
+        """Whether the hand can reach into a fridge space: room for it, and a door in front that is
+        open or has a handle it can pull (`assets/handles.py`)."""
+        fridge = next(o for o in self.objects if o.name == region.split(":")[0])
+        space = self._space_of(region)
+        angles = dict(fridge.doors)
+        doors = [d for d in object_geometry(fridge).doors if d.name in space.doors]
+        way_in = any(d.handle_part or angles.get(d.name, d.closed) != d.closed for d in doors)
+        return space.reach_height >= HAND_ROOM and way_in
 
     def _space_of(self, support: str | None) -> Space:
         fridge, name = (support or "").split(":")

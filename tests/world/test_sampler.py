@@ -4,6 +4,7 @@ import pytest
 
 from pigi_sapien.config.task import load_task
 from pigi_sapien.errors import AssetError, ConfigError, PigiError, SceneError
+from pigi_sapien.robot.fetch import HAND_ROOM
 from pigi_sapien.world.sampler import layout_spec, object_geometry, sample_spec
 from pigi_sapien.world.spec import SceneSpec
 
@@ -100,3 +101,20 @@ def test_full_size_fridges_stand_on_the_floor(shared_partnet: Path, tmp_path: Pa
     )
     with pytest.raises(ConfigError, match="only full-size fridges"):
         layout_spec(load_task(only_full), 0)
+
+
+def test_goals_are_where_the_hand_can_reach(shared_partnet: Path) -> None:
+    """Real fridges hold drawers, low shelves and doors without handles: a goal's space is never one of
+    those, unless its door is already open (only problems a Fetch could solve are sampled)."""
+    config = load_task(Path("tasks/one_fridge_table_in_real.yaml"))
+    for seed in range(12):
+        spec = layout_spec(config, seed)
+        fridge_name, space_name = (spec.goal.target or "").split(":")
+        fridge = spec.object(fridge_name)
+        geometry = object_geometry(fridge)
+        space = next(s for s in geometry.spaces if s.name == space_name)
+        food = object_geometry(spec.object(spec.goal.object))
+        assert space.reach_height >= HAND_ROOM and space.holds((food.rest_bounds or food.bounds).size)
+        angles = dict(fridge.doors)
+        doors = [d for d in geometry.doors if d.name in space.doors]
+        assert any(d.handle_part or angles[d.name] != d.closed for d in doors), f"seed {seed}: no way in"
