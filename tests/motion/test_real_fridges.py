@@ -24,15 +24,7 @@ SAMPLES = 40  # one binding call's samples (refinement calls a binder again when
 
 @pytest.mark.parametrize("key", REAL_FRIDGES)
 def test_each_closed_door_is_pulled_open_by_its_handle(key: str, shared_partnet: Path, tmp_path: Path) -> None:
-    task = tmp_path / "t.yaml"
-    full = entry_geometry(find_entry(shared_partnet, key)).fridge_class == "full"  # stands on the floor
-    where = "fridge_tables: [], floor_fridges: 1" if full else "fridge_tables: [1]"
-    scene = f"{{{where}, foods_per_fridge: [0, 0], foods_per_table: [1, 1], door_closed_probability: 1.0}}"
-    task.write_text(
-        f"task: t\ngoal: {{kind: holding, start: table}}\nscene: {scene}\n"
-        f"assets: {{fridges: {{root: '{shared_partnet}', models: [{key}]}}}}\n"
-    )
-    realised = realise(load_task(task), 0)
+    realised = _closed(key, shared_partnet, tmp_path, 0)
     ctx = Context.create(realised.built, 0)
     start = ctx.snapshot()
     for door in object_geometry(realised.spec.object("fridge1")).doors:
@@ -51,8 +43,8 @@ OPENED = 1.5  # radians
 TRIES = 6  # pick-and-place attempts per compartment (refinement rebinds the pick when a place fails)
 
 
-def _opened(key: str, shared: Path, tmp_path: Path, seed: int) -> tuple[Realised, Context]:
-    """A scene with the fridge (on a table, or on the floor when full-size), its doors opened wide."""
+def _closed(key: str, shared: Path, tmp_path: Path, seed: int) -> Realised:
+    """A scene with the fridge, doors shut, on a table (or on the floor when full-size), food on the tables."""
     full = entry_geometry(find_entry(shared, key)).fridge_class == "full"
     where = "fridge_tables: [], floor_fridges: 1" if full else "fridge_tables: [1]"
     scene = f"{{{where}, foods_per_fridge: [0, 0], foods_per_table: [1, 1], door_closed_probability: 1.0}}"
@@ -61,7 +53,12 @@ def _opened(key: str, shared: Path, tmp_path: Path, seed: int) -> tuple[Realised
         f"task: t\ngoal: {{kind: holding, start: table}}\nscene: {scene}\n"
         f"assets: {{fridges: {{root: '{shared}', models: [{key}]}}}}\n"
     )
-    realised = realise(load_task(task), seed)
+    return realise(load_task(task), seed)
+
+
+def _opened(key: str, shared: Path, tmp_path: Path, seed: int) -> tuple[Realised, Context]:
+    """The same scene with the fridge's doors opened wide."""
+    realised = _closed(key, shared, tmp_path, seed)
     ctx = Context.create(realised.built, seed)
     for door in object_geometry(realised.spec.object("fridge1")).doors:
         frame = DoorFrame(ctx, "fridge1", door.name)
