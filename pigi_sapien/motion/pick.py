@@ -69,6 +69,13 @@ def _clearing_floor(world: CollisionWorld, level: sapien.Pose, bottom: float) ->
     return [sapien.Pose(np.asarray(level.p) + np.array([0.0, 0.0, rise]), level.q)] if rise > 0 else []
 
 
+def _above_floor(world: CollisionWorld, top: sapien.Pose, bottom: float) -> sapien.Pose:
+    """A top grasp raised until its fingertips clear the food's bottom (so the floor under it) by
+    FLOOR_CLEARANCE; `closing_width` then decides whether the fingers still hold the food."""
+    rise = bottom + FLOOR_CLEARANCE - world.hand_lowest(top)
+    return sapien.Pose(np.asarray(top.p) + np.array([0.0, 0.0, rise]), top.q) if rise > 0 else top
+
+
 def plan_grasp(
     world: CollisionWorld,
     built: BuiltScene,
@@ -93,8 +100,8 @@ def plan_grasp(
     base_xy = q[[world.index("root_x_axis_joint"), world.index("root_y_axis_joint")]]
     yaw = approach_yaw(built, region, centre, base_xy)
     approaches = [yaw]
+    long_axis = _long_axis_yaw(points, 0.0, max_turn=math.pi) or 0.0
     if ":" not in region:
-        long_axis = _long_axis_yaw(points, 0.0, max_turn=math.pi) or 0.0
         approaches += [long_axis, long_axis + math.pi]
     food_pose = built.actors[food].pose
     surface = hull_surface(points)
@@ -108,8 +115,13 @@ def plan_grasp(
         if long_yaw is not None:
             # Approach along the food's long side so the fingers close across its narrow one.
             grasps += side_grasps(centre, extents, long_yaw, rng, n=1)
-        if ":" not in region:
-            grasps += top_grasps(centre, extents, float(hi[2]), rng, n=1, long_yaw=approaches[1])
+        # From above too, inside a fridge as on a table: flat food on a deep floor (a full-size fridge's,
+        # 20 cm behind its front) leaves no room under the wrist for a level or pitched hand. Where the
+        # compartment is too low for it the hand check below drops it, before any IK.
+        grasps += [
+            _above_floor(world, g, float(lo[2]))
+            for g in top_grasps(centre, extents, float(hi[2]), rng, n=1, long_yaw=long_axis)
+        ]
         graspable = []
         for g in grasps:
             width = closing_width(surface, g) if fits(points, g) else None

@@ -233,7 +233,10 @@ def bind_pull(ctx: Context, fridge: str, door_name: str, samples: int = 10) -> B
         ctx.samples += 1
         goal = start + float(ctx.rng.uniform(*OPENING)) * swing
         middle = door.handle((start + goal) / 2)
-        n = door.normal(start)
+        # The robot faces the door as it stands somewhere in the first half of the swing: facing it as it
+        # starts, the arm ends up in the sweep of a wide door (a full-size fridge's, 0.7 m) and the leaf
+        # meets the elbow; facing it further round keeps the arm on the side the door turns away from.
+        n = door.normal(start + float(ctx.rng.uniform(0.0, 0.5)) * (goal - start))
         seed = free_seed(ctx.world, ctx.q, middle, math.atan2(-n[1], -n[0]), ctx.rng, near=0.5, far=0.85)
         if isinstance(seed, IKResult):
             failures.append(seed)

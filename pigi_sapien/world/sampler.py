@@ -24,6 +24,10 @@ Rect = tuple[np.ndarray, np.ndarray]
 TableTop = tuple[str, np.ndarray, np.ndarray, float, list[Rect]]
 FOOD_CLEARANCE = 0.012
 DROP = 0.002  # metres above its support that food is put down (collision pieces are coarser than meshes)
+# A door the hand cannot pull (no handle) lets it in only when it stands out of the way: turned so far that
+# its leaf, seen from in front, covers at most half its width (cos 60 deg = 0.5). A door ajar by a few
+# degrees leaves no way in for the arm, and without a handle nothing opens it further.
+OUT_OF_THE_WAY = math.radians(60.0)
 
 
 def _rot(yaw: float) -> np.ndarray:
@@ -255,13 +259,15 @@ class _Sampler:
         return GoalSpec("in", obj.name, spaces[int(self.rng.integers(len(spaces)))])
 
     def _reachable(self, region: str) -> bool:
-        """Whether the hand can reach into a fridge space: room for it, and a door in front that is
-        open or has a handle it can pull (`assets/handles.py`)."""
+        """Whether the hand can reach into a fridge space: room for it, and a door in front that has a
+        handle it can pull (`assets/handles.py`) or stands open out of the way (`OUT_OF_THE_WAY`)."""
         fridge = next(o for o in self.objects if o.name == region.split(":")[0])
         space = self._space_of(region)
         angles = dict(fridge.doors)
         doors = [d for d in object_geometry(fridge).doors if d.name in space.doors]
-        way_in = any(d.handle_part or angles.get(d.name, d.closed) != d.closed for d in doors)
+        way_in = any(
+            d.handle_part or abs(angles.get(d.name, d.closed) - d.closed) >= OUT_OF_THE_WAY - 1e-9 for d in doors
+        )
         return space.reach_height >= HAND_ROOM and way_in
 
     def _space_of(self, support: str | None) -> Space:

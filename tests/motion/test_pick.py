@@ -82,3 +82,33 @@ def test_a_grasp_for_any_floor_keeps_the_hand_above_the_food() -> None:
     )
     assert isinstance(plan, GraspPlan), plan
     assert world.hand_lowest(plan.grasp_world) >= float(points[:, 2].min()) + FLOOR_CLEARANCE - 1e-6
+
+
+def test_flat_food_on_a_deep_floor_is_taken_from_above(shared_partnet: Path, tmp_path: Path) -> None:
+    """Butter (3.5 cm tall) on the floor of a full-size fridge's compartment, 20 cm behind its front: no
+    level or pitched hand fits under the wrist there, so the pick grasps from above, its fingertips raised
+    clear of the floor (Fridge/11846 stands on the floor; its compartment is 0.85 m tall)."""
+    task = tmp_path / "t.yaml"
+    task.write_text(
+        "task: t\ngoal: {kind: holding, start: fridge}\n"
+        "scene: {fridge_tables: [], floor_fridges: 1, foods_per_fridge: [1, 1], foods_per_table: [0, 0]}\n"
+        f"assets: {{fridges: {{root: '{shared_partnet}', models: [Fridge/11846]}}, foods: {{models: [Food/butter]}}}}\n"
+    )
+    realised = realise(load_task(task), 0)
+    world = CollisionWorld(realised.built)
+    fridge = realised.built.articulations["fridge1"]
+    names = [j.name for j in fridge.active_joints]
+    q = fridge.get_qpos()
+    for door in object_geometry(realised.spec.object("fridge1")).doors:
+        q[names.index(door.joint)] = door.closed + 1.5 * np.sign(door.open_limit - door.closed)
+    fridge.set_qpos(q)
+    world.sync_object("fridge1")
+    food = realised.spec.goal.object
+    bottom = float(np.concatenate([entity_points(e) for e in realised.built.segments[food]])[:, 2].min())
+    q = world.from_sapien(realised.built.robot.get_qpos())
+    for seed in range(4):
+        plan = plan_grasp(world, realised.built, food, "fridge1:space1", q, np.random.default_rng(seed))
+        assert isinstance(plan, GraspPlan), plan
+        approach = plan.grasp_world.to_transformation_matrix()[:3, 0]
+        assert approach[2] < -0.9, f"not from above: approach {approach}"
+        assert world.hand_lowest(plan.grasp_world, 0.05) >= bottom + FLOOR_CLEARANCE - 1e-3

@@ -72,8 +72,19 @@ def test_placing_into_a_closed_fridge_hits_its_door_and_reach_is_geometric() -> 
     realised = _realise("one_fridge_table_in", 0, closed=True)
     ctx = Context.create(realised.built, 0)
     food, target = realised.spec.goal.object, realised.spec.goal.target or ""
-    picked = bind_pick(ctx, food, realised.spec.object(food).support or "")
-    assert isinstance(picked, Binding), picked
+    start = ctx.snapshot()
+    for seed in range(8):
+        # A level hand: one from above meets the compartment's ceiling before the door.
+        ctx.restore(start)
+        ctx.rng = np.random.default_rng(seed)
+        picked = bind_pick(ctx, food, realised.spec.object(food).support or "")
+        assert isinstance(picked, Binding), picked
+        assert ctx.held is not None
+        if (
+            abs(float((realised.built.actors[food].pose * ctx.held.grasp_in_object).to_transformation_matrix()[2, 0]))
+            < 0.7
+        ):
+            break
     blocked = bind_place(ctx, food, target)
     assert isinstance(blocked, Failure) and blocked.reason.startswith("collision with fridge1:door"), blocked
     # A placement 2.4 m up fails for reach (IK), not because some rule forbids it.

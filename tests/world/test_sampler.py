@@ -1,3 +1,4 @@
+import math
 from pathlib import Path
 
 import pytest
@@ -103,11 +104,21 @@ def test_full_size_fridges_stand_on_the_floor(shared_partnet: Path, tmp_path: Pa
         layout_spec(load_task(only_full), 0)
 
 
-def test_goals_are_where_the_hand_can_reach(shared_partnet: Path) -> None:
+@pytest.mark.parametrize("models", [None, "MiniFridge/11709"])
+def test_goals_are_where_the_hand_can_reach(models: str | None, shared_partnet: Path, tmp_path: Path) -> None:
     """Real fridges hold drawers, low shelves and doors without handles: a goal's space is never one of
-    those, unless its door is already open (only problems a Fetch could solve are sampled)."""
+    those, unless its door already stands open out of the way (only problems a Fetch could solve are
+    sampled). MiniFridge/11709's three doors have no handle."""
     config = load_task(Path("tasks/one_fridge_table_in_real.yaml"))
-    for seed in range(12):
+    if models is not None:
+        task = tmp_path / "t.yaml"
+        text = Path("tasks/one_fridge_table_in_real.yaml").read_text()
+        task.write_text(
+            text.replace("{root: ../shared/partnet_mobility}", f"{{root: '{shared_partnet}', models: [{models}]}}")
+        )
+        config = load_task(task)
+        assert config.assets.fridges.models == [models]
+    for seed in range(12 if models is None else 6):
         spec = layout_spec(config, seed)
         fridge_name, space_name = (spec.goal.target or "").split(":")
         fridge = spec.object(fridge_name)
@@ -117,4 +128,6 @@ def test_goals_are_where_the_hand_can_reach(shared_partnet: Path) -> None:
         assert space.reach_height >= HAND_ROOM and space.holds((food.rest_bounds or food.bounds).size)
         angles = dict(fridge.doors)
         doors = [d for d in geometry.doors if d.name in space.doors]
-        assert any(d.handle_part or angles[d.name] != d.closed for d in doors), f"seed {seed}: no way in"
+        # A door without a handle must be turned so far that it covers at most half its width seen from the front.
+        way_in = [d.handle_part or math.cos(abs(angles[d.name] - d.closed)) <= 0.5 + 1e-9 for d in doors]
+        assert any(way_in), f"seed {seed}: no way in"
