@@ -76,7 +76,8 @@ class CameraConfig(Strict):
     width: int = Field(512, ge=32, le=4096)
     height: int = Field(384, ge=32, le=4096)
     fovy_deg: float = Field(50.0, gt=5, lt=150)
-    eye_offset: tuple[float, float, float] = (-0.7, -2.1, 2.1)  # from the table row's centre, above the robot
+    # From the table row's centre, above the robot; the camera backs off along it until the row fits.
+    eye_offset: tuple[float, float, float] = (-0.7, -2.1, 2.1)
     target_height: float = 0.6
     crop_size: int = Field(96, ge=16, le=512)
 

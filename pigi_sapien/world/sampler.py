@@ -15,6 +15,7 @@ from pigi_sapien.assets.geometry import ModelGeometry, Space
 from pigi_sapien.config.task import ModelPool, TaskConfig
 from pigi_sapien.errors import ConfigError, PigiError, SceneError
 from pigi_sapien.robot.fetch import HAND_ROOM, TUCKED_ARM
+from pigi_sapien.world.framing import box_corners, door_edge, framed_eye, to_world
 from pigi_sapien.world.spec import CameraSpec, GoalSpec, ModelRef, ObjectSpec, Pose, RobotSpec, SceneSpec
 
 TABLE_GAP = 0.35
@@ -293,8 +294,30 @@ class _Sampler:
         c = self.config.camera
         row_lo, row_hi, _ = self._row(tops)
         cx = (row_lo + row_hi) / 2
-        eye = (cx + c.eye_offset[0], c.eye_offset[1], c.eye_offset[2])
-        return CameraSpec(eye, (cx, 0.0, c.target_height), c.width, c.height, c.fovy_deg, c.crop_size)
+        target = np.array([cx, 0.0, c.target_height])
+        offset = np.array([c.eye_offset[0], c.eye_offset[1], c.eye_offset[2] - c.target_height])
+        # Tables and fridges whole in the picture (a full-size fridge on the floor included): the camera
+        # backs off along its line of sight as far as they need.
+        corners = []
+        for o in self.objects:
+            if o.kind in ("table", "fridge"):
+                g = object_geometry(o)
+                lo, hi = np.array(g.bounds.lo), np.array(g.bounds.hi)
+                angles = dict(o.doors)
+                points = [
+                    box_corners(lo, hi),
+                    *(door_edge(d, angles[d.name], lo, hi, np.array(g.front)) for d in g.doors),
+                ]
+                corners.append(to_world(np.concatenate(points), np.array(o.pose.p), o.pose.yaw))
+        eye = framed_eye(np.concatenate(corners), offset, target, c.fovy_deg, c.width / c.height)
+        return CameraSpec(
+            (float(eye[0]), float(eye[1]), float(eye[2])),
+            (cx, 0.0, c.target_height),
+            c.width,
+            c.height,
+            c.fovy_deg,
+            c.crop_size,
+        )
 
 
 def _facing_robot(geometry: ModelGeometry) -> float:
