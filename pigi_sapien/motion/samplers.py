@@ -48,21 +48,15 @@ TORSO_RANGE = (0.0, 0.386)
 
 
 def sample_base(
-    target: np.ndarray,
-    yaw: float,
-    rng: np.random.Generator,
-    near: float = 0.55,
-    far: float = 0.9,
-    spread: float = 0.15,
+    target: np.ndarray, yaw: float, rng: np.random.Generator, near: float = 0.55, far: float = 0.9
 ) -> BaseSample:
-    """A base pose behind `target` along the approach yaw (up to `spread` to either side), facing it,
-    with the shoulder at or above it.
+    """A base pose behind `target` along the approach yaw, facing it, with the shoulder at or above it.
 
     Fetch's shoulder is ~0.03 m ahead of the base centre and its arm ~1 m long; the gripper works
     best with the target 0.55-0.9 m ahead and the shoulder up to 0.25 m above it.
     """
     distance = float(rng.uniform(near, far))
-    lateral = float(rng.uniform(-spread, spread))
+    lateral = float(rng.uniform(-0.15, 0.15))
     c, s = math.cos(yaw), math.sin(yaw)
     x = target[0] - c * distance - s * lateral
     y = target[1] - s * distance + c * lateral
@@ -79,11 +73,7 @@ def seed_at_base(joint_names: list[str], q: np.ndarray, base: BaseSample) -> np.
     return seed
 
 
-BASE_DRAWS = 10  # base samples drawn near the approach line for one seed before standing farther aside
-# How far to the side of the approach line the draws may stand: near it first; only when all of those
-# touch something, up to 0.45 m off (beside a wide door standing open at right angles in front of a
-# full-size fridge).
-SPREADS = (0.15,) * BASE_DRAWS + (0.45,) * BASE_DRAWS
+BASE_DRAWS = 10  # base samples drawn for one seed before giving up on a body-free one
 
 
 def free_seed(
@@ -99,8 +89,8 @@ def free_seed(
     Returns the seed, or a collision result naming what the rejected bases hit. The body's check needs
     no IK, so a base inside a table costs ~0.1 ms instead of a failed IK."""
     hits: list[str] = []
-    for spread in SPREADS:
-        seed = seed_at_base(world.joint_names, q, sample_base(target, yaw, rng, spread=spread, **ranges))
+    for _ in range(BASE_DRAWS):
+        seed = seed_at_base(world.joint_names, q, sample_base(target, yaw, rng, **ranges))
         blocked = world.body_collisions(seed)
         if not blocked:
             return seed
