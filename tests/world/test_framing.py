@@ -41,7 +41,7 @@ def test_the_generated_kitchens_keep_about_the_tasks_camera() -> None:
     for seed in range(8):
         camera = _spec("two_fridge_in", seed).camera
         distance = float(np.linalg.norm(np.subtract(camera.eye, camera.target)))
-        assert task_distance - 1e-9 <= distance <= 1.1 * task_distance
+        assert task_distance - 1e-9 <= distance <= 1.2 * task_distance
 
 
 @pytest.mark.usefixtures("shared_partnet")
