@@ -17,11 +17,12 @@ import multiprocessing
 import statistics
 import time
 from pathlib import Path
+from typing import Any
 
 TASKS = ("one_fridge_table_pick", "two_fridge_pick", "one_fridge_table_in", "two_fridge_in")
 
 
-def run_one(job: tuple[str, int, float, bool]) -> dict[str, object]:
+def run_one(job: tuple[str, int, float, bool]) -> dict[str, Any]:
     from pigi_sapien.config.task import load_task
     from pigi_sapien.domain.extract import problem_from_spec
     from pigi_sapien.motion.context import Context
@@ -70,7 +71,7 @@ def main() -> None:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     results_file = out / "results.jsonl"
-    done = {}
+    done: dict[tuple[str, int], dict[str, Any]] = {}
     if results_file.exists():
         for line in results_file.read_text().splitlines():
             if line.strip():
@@ -92,28 +93,28 @@ def main() -> None:
                 f"{row['task']:22s} seed {row['seed']:3d}: {row['status']:9s} {row['planning_seconds']:6.1f} s, "
                 f"{len(row['attempts'])} refined",
                 flush=True,
-            )  # type: ignore[arg-type]
+            )
     print(f"\n{'task':22s} {'solved':>8s} {'median plan s':>14s} {'feasible skel s':>16s} {'infeasible skel s':>18s}")
     for task in args.tasks:
-        rows = [r for (t, _), r in done.items() if t == task and r["seed"] < args.problems]  # type: ignore[operator]
+        rows = [r for (t, _), r in done.items() if t == task and r["seed"] < args.problems]
         if not rows:
             continue
         solved = [r for r in rows if r["status"] == "solved"]
-        feasible = [a["seconds"] for r in rows for a in r["attempts"] if a["feasible"]]  # type: ignore[attr-defined]
-        infeasible = [a["seconds"] for r in rows for a in r["attempts"] if not a["feasible"]]  # type: ignore[attr-defined]
+        feasible = [a["seconds"] for r in rows for a in r["attempts"] if a["feasible"]]
+        infeasible = [a["seconds"] for r in rows for a in r["attempts"] if not a["feasible"]]
 
         def med(values: list[float]) -> str:
             return f"{statistics.median(values):.2f} (n={len(values)})" if values else "-"
 
         plan_times = [r["planning_seconds"] for r in solved]
         print(
-            f"{task:22s} {len(solved):3d}/{len(rows):<4d} {med(plan_times):>14s} {med(feasible):>16s} "  # type: ignore[arg-type]
+            f"{task:22s} {len(solved):3d}/{len(rows):<4d} {med(plan_times):>14s} {med(feasible):>16s} "
             f"{med(infeasible):>18s}"
         )
     real_fridge_summary(args.tasks, done, args.problems)
 
 
-def real_fridge_summary(tasks: list[str], done: dict[tuple[str, int], dict], problems: int) -> None:  # type: ignore[type-arg]
+def real_fridge_summary(tasks: list[str], done: dict[tuple[str, int], dict[str, Any]], problems: int) -> None:
     """For tasks on real fridges (`*_real`): the median against the same task on generated fridges, and
     per fridge model the problems it stood in and how many were solved."""
     medians = {}
@@ -126,10 +127,10 @@ def real_fridge_summary(tasks: list[str], done: dict[tuple[str, int], dict], pro
         medians[task] = statistics.median(solved) if solved else None
     for task in tasks:
         base = task.removesuffix("_real")
-        if task.endswith("_real") and medians.get(base) and medians[task]:
-            ratio = medians[task] / medians[base]
-            print(f"{task}: median {medians[task]:.2f} s = {ratio:.2f} x {base}'s {medians[base]:.2f} s")
-    models: dict[str, list[dict]] = {}  # type: ignore[type-arg]
+        real, generated = medians.get(task), medians.get(base)
+        if task.endswith("_real") and real and generated:
+            print(f"{task}: median {real:.2f} s = {real / generated:.2f} x {base}'s {generated:.2f} s")
+    models: dict[str, list[dict[str, Any]]] = {}
     for (task, seed), row in sorted(done.items()):
         if task.endswith("_real") and task in tasks and seed < problems:
             for key in set(row.get("fridges", [])):

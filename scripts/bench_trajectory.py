@@ -122,13 +122,13 @@ def main() -> None:
                 accumulate(totals["blended"], timed_segment.timed, ctx, segment.path)
             for method, values in totals.items():
                 rows[method].append(tuple(values))  # type: ignore[arg-type]
-        for method, values in rows.items():
-            if not values:
+        for method, runs in rows.items():
+            if not runs:
                 continue
-            med = [statistics.median(v[k] for v in values) for k in range(5)]
-            worst = [max(v[k] for v in values) for k in range(1, 5)]
+            med = [statistics.median(v[k] for v in runs) for k in range(5)]
+            worst = [max(v[k] for v in runs) for k in range(1, 5)]
             print(
-                f"{task:22s} {len(values):2d} {method:8s} {med[0]:10.1f} {med[1]:5.2f}/{worst[0]:<4.2f} "
+                f"{task:22s} {len(runs):2d} {method:8s} {med[0]:10.1f} {med[1]:5.2f}/{worst[0]:<4.2f} "
                 f"{med[2]:5.2f}/{worst[1]:<5.2f} {med[3]:7.1f}/{worst[2]:<7.1f} {med[4]:6.1f}/{worst[3]:.1f}"
             )
     print("columns: medians over problems, then /worst; ratios above 1 break a limit")

@@ -35,7 +35,7 @@ def test_plan_writes_solution_trajectory_and_gif(solved: Path) -> None:
     assert trajectory["duration"] > 0 and len(trajectory["joint_names"]) == 15
     assert {"move", "approach"} <= {s["kind"] for s in trajectory["segments"]}
     gif = Image.open(solved / "solution.gif")
-    assert gif.n_frames > 10
+    assert getattr(gif, "n_frames", 1) > 10  # an animated GIF (PIL types only `ImageFile`)
     for name in ("spec.json", "problem.json"):
         assert (solved / name).is_file()
 

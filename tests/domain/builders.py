@@ -10,7 +10,7 @@ def L(predicate: str, *args: str) -> Literal:
 
 def one_door_problem(goal: tuple[Literal, ...] | None = None, door_open: bool = False, cheese: bool = False) -> Problem:
     """fridge1 (one door, one space) on table1; tomato1 inside the fridge; optionally cheese1 on table1."""
-    objects = (
+    objects: tuple[ObjectInfo, ...] = (
         ObjectInfo("table1", "table"),
         ObjectInfo("fridge1", "fridge"),
         ObjectInfo("fridge1:door1", "door", "fridge1"),
@@ -51,7 +51,7 @@ def one_door_problem(goal: tuple[Literal, ...] | None = None, door_open: bool = 
             L("Supported", "cheese1", "p1", "table1"),
             L("On", "cheese1", "table1"),
         }
-    values = (
+    values: tuple[tuple[str, tuple[float, ...]], ...] = (
         ("a0", (0.7 if door_open else 0.0, 0.0, 2.0, 0.0)),
         ("p0", (0.1, 0.2, 0.8, 1, 0, 0, 0)),
         ("q0", (0.0, -1.0, 1.57, 0.1)),

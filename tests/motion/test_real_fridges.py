@@ -31,7 +31,7 @@ def test_each_closed_door_is_pulled_open_by_its_handle(key: str, shared_partnet:
         ctx.restore(start)
         result = bind_pull(ctx, "fridge1", door.name, samples=SAMPLES)
         if not door.handle_part:
-            assert isinstance(result, Failure) and result.blockers == {f"fridge1:{door.name}"}, result
+            assert isinstance(result, Failure) and result.blockers == frozenset({f"fridge1:{door.name}"}), result
             continue
         assert isinstance(result, Binding), f"{door.name}: {result}"
         frame = DoorFrame(ctx, "fridge1", door.name)

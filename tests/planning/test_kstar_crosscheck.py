@@ -59,7 +59,7 @@ def _kstar(problem: Problem, length: int, shortest: int) -> set[Plan]:
     assert not result.get("planner_error"), result.get("planner_error")
     plans = set()
     for plan in result["plans"]:
-        rows = []
+        rows: list[tuple[str, ...]] = []
         for text in plan["actions"]:
             name, *args = text.split()
             args = [a.replace("__", ":") for a in args]

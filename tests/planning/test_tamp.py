@@ -42,8 +42,11 @@ def test_oracle_refines_only_the_feasible_skeleton() -> None:
 
 def test_exhausted_and_timeout() -> None:
     problem = one_door_problem()
-    never = lambda s, left: (None, "no IK")  # noqa: E731
+
+    def never(skeleton: Skeleton, left: float) -> tuple[str | None, str]:
+        return None, "no IK"
+
     result = batch_sorted_tamp(problem, BaselineScorer(), never, k=5, timeout=10, max_length=6)
     assert result.status == "exhausted" and len(result.attempts) == 2  # the only two skeletons up to 6
-    slow = batch_sorted_tamp(problem, BaselineScorer(), lambda s, left: (None, "no IK"), k=5, timeout=0.0)
+    slow = batch_sorted_tamp(problem, BaselineScorer(), never, k=5, timeout=0.0)
     assert slow.status == "timeout" and slow.plan is None
