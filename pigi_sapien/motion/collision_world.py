@@ -20,7 +20,7 @@ import sapien
 from mplib.pymp.collision_detection import fcl
 
 from pigi_sapien.motion.shapes import Obstacles, RobotShapes, collide, local_sphere, pose_vector
-from pigi_sapien.robot.fetch import END_EFFECTOR, fetch_files
+from pigi_sapien.robot.fetch import END_EFFECTOR, HAND_LINKS, fetch_files
 from pigi_sapien.world.builder import BuiltScene
 
 
@@ -82,9 +82,6 @@ def _place(piece: _Piece, pose: sapien.Pose) -> _Placed:
     return _Placed(fcl.CollisionObject(piece.geometry, world.p, world.q), centre, piece.radius)
 
 
-# Links rigidly attached to gripper_link (wrist_roll_link -> gripper_axis (fixed) -> gripper_link -> fingers,
-# which do not move while planning): the "hand" that can be checked at a gripper pose without any IK.
-HAND_LINKS = ("wrist_roll_link", "gripper_link", "l_gripper_finger_link", "r_gripper_finger_link")
 # Links placed by the base and torso alone (not the arm): the body that must fit where a base is sampled.
 BODY_LINKS = (
     "base_link", "estop_link", "l_wheel_link", "laser_link", "r_wheel_link", "torso_fixed_link",

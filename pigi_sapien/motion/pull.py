@@ -21,13 +21,12 @@ from pigi_sapien.motion.kinematics import IKResult, pose_error, solve_ik
 from pigi_sapien.motion.paths import plan_path, straight_path
 from pigi_sapien.motion.results import Binding, Failure, HandCheck, Segment
 from pigi_sapien.motion.samplers import free_seed
-from pigi_sapien.robot.fetch import ARM_JOINTS
+from pigi_sapien.robot.fetch import ARM_JOINTS, HOLDING_LINKS
 from pigi_sapien.world.builder import TIMESTEP
 from pigi_sapien.world.crops import shape_points
 from pigi_sapien.world.sampler import object_geometry
 
 ARM = ("torso_lift_joint", *ARM_JOINTS)
-GRIPPER_LINKS = {"gripper_link", "l_gripper_finger_link", "r_gripper_finger_link", "wrist_roll_link", "wrist_flex_link"}
 ARC_STEP = 0.05  # radians of door angle between IK solutions (the hand's chord stays within ~0.2 mm of the arc)
 PREGRASP = 0.1
 HOLD_TOLERANCE = 0.03  # radians a released door may drift
@@ -98,7 +97,7 @@ def _set_door(ctx: Context, door: DoorFrame, angle: float) -> None:
 
 def _holding(door: DoorFrame):  # type: ignore[no-untyped-def]
     def tolerate(c: Collision) -> bool:
-        return c.obstacle == door.name and c.robot_link in GRIPPER_LINKS
+        return c.obstacle == door.name and c.robot_link in HOLDING_LINKS
 
     return tolerate
 

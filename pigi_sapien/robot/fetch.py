@@ -36,6 +36,11 @@ ARM_JOINTS = (
     "wrist_roll_joint",
 )
 END_EFFECTOR = "gripper_link"
+# Links rigidly attached to gripper_link (wrist_roll_link -> gripper_axis (fixed) -> gripper_link -> fingers,
+# which do not move while planning): the "hand" that can be checked at a gripper pose without any IK.
+HAND_LINKS = ("wrist_roll_link", "gripper_link", "l_gripper_finger_link", "r_gripper_finger_link")
+# Links that may touch a door while the hand holds its handle: the hand and the wrist behind it.
+HOLDING_LINKS = frozenset({*HAND_LINKS, "wrist_flex_link"})
 # Arm folded beside the torso. The classic Fetch tuck (1.32, 1.4, -0.2, 1.72, 0, 1.66, 0) touches the
 # torso's convex hull in mplib, so the start pose folds the arm the other way, clear of it.
 TUCKED_ARM = (1.32, 0.7, 0.0, -2.0, 0.0, -0.57, 0.0)
