@@ -65,15 +65,16 @@ def _clearing_floor(world: CollisionWorld, level: sapien.Pose, bottom: float) ->
     Fetch's wrist is 10 cm across: a level grasp low on a small item puts it below the item's bottom, which
     works only where the wrist hangs over an edge (a table's). Raised, the food can be set down on, or
     taken from, any floor (a fridge's), as far as the fingers still hold it (`closing_width` decides)."""
-    rise = bottom + FLOOR_CLEARANCE - world.hand_lowest(level)
-    return [sapien.Pose(np.asarray(level.p) + np.array([0.0, 0.0, rise]), level.q)] if rise > 0 else []
+    raised = _above_floor(world, level, bottom)
+    return [raised] if raised is not level else []
 
 
-def _above_floor(world: CollisionWorld, top: sapien.Pose, bottom: float) -> sapien.Pose:
-    """A top grasp raised until its fingertips clear the food's bottom (so the floor under it) by
-    FLOOR_CLEARANCE; `closing_width` then decides whether the fingers still hold the food."""
-    rise = bottom + FLOOR_CLEARANCE - world.hand_lowest(top)
-    return sapien.Pose(np.asarray(top.p) + np.array([0.0, 0.0, rise]), top.q) if rise > 0 else top
+def _above_floor(world: CollisionWorld, grasp: sapien.Pose, bottom: float) -> sapien.Pose:
+    """The grasp raised until its whole hand clears the food's bottom (so the floor under it) by
+    FLOOR_CLEARANCE, or the grasp itself where it already does; `closing_width` then decides whether the
+    fingers still hold the food."""
+    rise = bottom + FLOOR_CLEARANCE - world.hand_lowest(grasp)
+    return sapien.Pose(np.asarray(grasp.p) + np.array([0.0, 0.0, rise]), grasp.q) if rise > 0 else grasp
 
 
 def plan_grasp(

@@ -6,15 +6,13 @@ import numpy as np
 import sapien
 
 from pigi_sapien.world.builder import BuiltScene
+from pigi_sapien.world.framing import camera_axes
 from pigi_sapien.world.spec import CameraSpec
 
 
 def look_at(eye: np.ndarray, target: np.ndarray) -> sapien.Pose:
     """SAPIEN cameras look along +x with +z up."""
-    forward = (target - eye) / np.linalg.norm(target - eye)
-    left = np.cross([0.0, 0.0, 1.0], forward)
-    left /= np.linalg.norm(left)
-    up = np.cross(forward, left)
+    forward, left, up = camera_axes(eye, target)
     m = np.eye(4)
     m[:3, :3] = np.stack([forward, left, up], axis=1)
     m[:3, 3] = eye

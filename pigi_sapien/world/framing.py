@@ -17,7 +17,8 @@ MAX_SCALE = 4.0  # the farthest the camera backs off, as a multiple of the task'
 
 
 def camera_axes(eye: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Forward, left and up unit vectors of a camera at `eye` looking at `target`, +z up (as `look_at`)."""
+    """Forward, left and up unit vectors of a camera at `eye` looking at `target`, +z up (`camera.look_at`
+    places SAPIEN's camera with them)."""
     forward = (target - eye) / np.linalg.norm(target - eye)
     left = np.cross([0.0, 0.0, 1.0], forward)
     left /= np.linalg.norm(left)
