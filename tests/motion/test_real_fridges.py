@@ -10,9 +10,10 @@ import pytest
 from pigi_sapien.assets.catalog import entry_geometry, find_entry
 from pigi_sapien.config.task import load_task
 from pigi_sapien.motion.context import Context
+from pigi_sapien.motion.door_arc import DoorFrame
 from pigi_sapien.motion.pick import bind_pick
 from pigi_sapien.motion.place import bind_place, placeable
-from pigi_sapien.motion.pull import DoorFrame, bind_pull
+from pigi_sapien.motion.pull import bind_pull
 from pigi_sapien.motion.results import Binding, Failure
 from pigi_sapien.robot.fetch import HAND_ROOM
 from pigi_sapien.world.realise import Realised, realise
@@ -24,7 +25,7 @@ SAMPLES = 40  # one binding call's samples (refinement calls a binder again when
 
 @pytest.mark.parametrize("key", REAL_FRIDGES)
 def test_each_closed_door_is_pulled_open_by_its_handle(key: str, shared_partnet: Path, tmp_path: Path) -> None:
-    realised = _closed(key, shared_partnet, tmp_path, 0)
+    realised = closed_scene(key, shared_partnet, tmp_path, 0)
     ctx = Context.create(realised.built, 0)
     start = ctx.snapshot()
     for door in object_geometry(realised.spec.object("fridge1")).doors:
@@ -43,7 +44,7 @@ OPENED = 1.5  # radians
 TRIES = 6  # pick-and-place attempts per compartment (refinement rebinds the pick when a place fails)
 
 
-def _closed(key: str, shared: Path, tmp_path: Path, seed: int) -> Realised:
+def closed_scene(key: str, shared: Path, tmp_path: Path, seed: int) -> Realised:
     """A scene with the fridge, doors shut, on a table (or on the floor when full-size), food on the tables."""
     full = entry_geometry(find_entry(shared, key)).fridge_class == "full"
     where = "fridge_tables: [], floor_fridges: 1" if full else "fridge_tables: [1]"
@@ -58,7 +59,7 @@ def _closed(key: str, shared: Path, tmp_path: Path, seed: int) -> Realised:
 
 def _opened(key: str, shared: Path, tmp_path: Path, seed: int) -> tuple[Realised, Context]:
     """The same scene with the fridge's doors opened wide."""
-    realised = _closed(key, shared, tmp_path, seed)
+    realised = closed_scene(key, shared, tmp_path, seed)
     ctx = Context.create(realised.built, seed)
     for door in object_geometry(realised.spec.object("fridge1")).doors:
         frame = DoorFrame(ctx, "fridge1", door.name)

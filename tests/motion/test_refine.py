@@ -9,9 +9,10 @@ import sapien
 from pigi_sapien.config.task import load_task
 from pigi_sapien.domain.extract import problem_from_spec
 from pigi_sapien.motion.context import Context
+from pigi_sapien.motion.door_arc import HANDLE_TOLERANCE, DoorFrame
 from pigi_sapien.motion.pick import bind_pick
 from pigi_sapien.motion.place import bind_place
-from pigi_sapien.motion.pull import HANDLE_TOLERANCE, DoorFrame, bind_pull
+from pigi_sapien.motion.pull import bind_pull
 from pigi_sapien.motion.refine import BoundPlan, Budget, RefineFailure, sample_plan
 from pigi_sapien.motion.results import Binding, Failure
 from pigi_sapien.motion.solution import time_plan

@@ -1,0 +1,187 @@
+"""Pushing a released door further open, base fixed, after `pull.bind_pull` has swung it.
+
+One pull turns a door at most `pull.MAX_SWING` (about square to the fridge's front): past that the arm
+cannot follow the handle round the hinge without moving the base. A wide door of a fridge standing on
+the floor (a full-size one's, 0.7 m) then fences off the floor in front of its compartments: every base
+near the way in touches it, and picks and places there fail. Such a door, if it may swing further, is
+pushed on: the open hand presses the leaf's inner face near its free edge with its fingertips and follows
+the arc, as a person elbows a door wide open.
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import sapien
+from scipy.spatial import ConvexHull
+
+from pigi_sapien.motion.context import Context
+from pigi_sapien.motion.door_arc import DoorFrame, follow_arc, handle_ik, holding, on_handle, set_door
+from pigi_sapien.motion.fingers import PAD_X, PAD_Z, with_fingers
+from pigi_sapien.motion.grasps import frame, offset
+from pigi_sapien.motion.handle_fit import HandleGrasp
+from pigi_sapien.motion.kinematics import IKResult
+from pigi_sapien.motion.paths import plan_path, straight_path
+from pigi_sapien.motion.results import Segment
+from pigi_sapien.motion.samplers import BaseSample, free_seed, fridge_front_yaw, seed_at_base
+from pigi_sapien.world.crops import shape_points
+from pigi_sapien.world.sampler import object_geometry
+
+PREGRASP = 0.1  # metres the hand stands off a handle or a leaf before it reaches in
+RELEASE = 0.06  # metres the hand backs off a door it has pulled or pushed
+PUSH_TO = (2.1, 2.5)  # radians from shut a push leaves a door at (or short of its limit)
+LIMIT_MARGIN = 0.1  # radians a push stays short of the door's limit
+PUSH_BASES = 6  # bases tried to push a door from
+MIN_PUSH = 0.3  # radians: a shorter push is not worth its motions
+PRESS_AT = (0.7, 0.92)  # where the fingertips press the leaf: share of its width out from the hinge
+FINGER_WIDTH = 0.015  # metres a finger spans beyond its inner face, along the closing direction
+# Where the robot's body stands to reach into a compartment (`samplers.sample_base`: 0.55-0.9 m behind the
+# target, up to 0.15 m aside): the bases checked against an open door. A door is in the robot's way where it
+# touches most of them; one it touches only near the fridge leaves the base sampler room further back.
+STANDING = tuple((d, a) for d in (0.55, 0.725, 0.9) for a in (-0.15, 0.0, 0.15))
+IN_THE_WAY = 0.5  # share of STANDING a door must touch to be pushed further
+
+
+def blocked_share(ctx: Context, door: DoorFrame, angle: float) -> float:
+    """The share of the bases in front of the fridge's compartments (STANDING, facing each compartment's
+    centre) where the robot's body touches the door at `angle`. The door is left at `angle`."""
+    geometry = object_geometry(ctx.built.spec.object(door.fridge))
+    yaw = fridge_front_yaw(ctx.built, door.fridge) + math.pi  # the direction the robot reaches in
+    c, s = math.cos(yaw), math.sin(yaw)
+    set_door(ctx, door, angle)
+    touched = 0
+    for space in geometry.spaces:
+        centre = door.root[:3, :3] @ np.array(space.box.center) + door.root[:3, 3]
+        for distance, lateral in STANDING:
+            base = BaseSample(centre[0] - c * distance - s * lateral, centre[1] - s * distance + c * lateral, yaw, 0.0)
+            touched += door.name in ctx.world.body_collisions(seed_at_base(ctx.world.joint_names, ctx.q, base))
+    return touched / max(1, len(geometry.spaces) * len(STANDING))
+
+
+def _entry(pieces: list[np.ndarray], origin: np.ndarray, direction: np.ndarray) -> float | None:
+    """How far along `direction` from `origin` the line first enters one of the convex pieces (vertex
+    arrays), or None where it misses them all: each piece is the intersection of its hull's half-spaces."""
+    first: float | None = None
+    for piece in pieces:
+        hull = ConvexHull(piece, qhull_options="QJ")
+        normals, offsets = hull.equations[:, :3], hull.equations[:, 3]
+        rate, level = normals @ direction, normals @ origin + offsets  # inside: level + t * rate <= 0
+        parallel = np.abs(rate) < 1e-12
+        if np.any(parallel & (level > 0)):
+            continue
+        bounds = -level[~parallel] / rate[~parallel]
+        enter = float(np.max(bounds[rate[~parallel] < 0], initial=-np.inf))
+        leave = float(np.min(bounds[rate[~parallel] > 0], initial=np.inf))
+        if enter <= leave and (first is None or enter < first):
+            first = enter
+    return first
+
+
+def press_pose(ctx: Context, door: DoorFrame, angle: float, share: float, fingers: float) -> sapien.Pose | None:
+    """The open hand (finger joints at `fingers`) with its fingertips on the leaf's inner face,
+    `share` of the leaf's width out from the hinge at the handle's height, pointing through the leaf (the
+    way its inner face moves as it opens); door at `angle`. Where the face is uneven (door bins) the
+    fingertips stop at the first thing in their way; None where there is no leaf there (a cut-out)."""
+    hinge, axis = np.array(door.door.hinge_point), np.array(door.door.hinge_axis)
+    n = door.front
+    out = np.array(door.door.handle) - hinge
+    height = float(out @ axis)
+    across = out - height * axis - float(out @ n) * n
+    across /= np.linalg.norm(across)  # from the hinge towards the free edge, in the leaf's plane
+    to_shut = np.linalg.inv(door.motion(angle))
+    pieces = [p @ to_shut[:3, :3].T + to_shut[:3, 3] for e in ctx.built.segments[door.name] for p in shape_points(e)]
+    width = max(float(np.max((p - hinge) @ across)) for p in pieces)
+    centre = hinge + share * width * across + height * axis
+    behind = centre - n  # a metre inside the fridge, door shut: the lines run out through the leaf
+    reach = (fingers + FINGER_WIDTH) * np.array([-1.0, 0.0, 1.0])
+    entries = [_entry(pieces, behind + a * across + h * axis, n) for a in reach for h in (-PAD_Z, 0.0, PAD_Z)]
+    found = [t for t in entries if t is not None]
+    if not found:
+        return None
+    contact = behind + min(found) * n
+    shut = frame(n, axis, contact - PAD_X[1] * n)  # the fingertips' far end on the face
+    return sapien.Pose(door.motion(angle) @ shut.to_transformation_matrix())
+
+
+@dataclass
+class Push:
+    segments: list[Segment]  # move round the leaf, approach its inner face, push, retreat
+    angle: float  # where the door is left
+    q: np.ndarray  # the configuration the retreat ends at
+
+
+def push_further(ctx: Context, door: DoorFrame, start: float, fingers: float) -> Push | IKResult | None:
+    """After a pull has left `door` at `start` with the hand released beside it (ctx.q): the motions that
+    push it on to a random angle in PUSH_TO (short of its limit) and back the hand off it; None where no
+    push is called for (the door does not stand in the robot's way, or cannot swing on much further); or
+    why the push failed. The hand stays open (finger joints at `fingers`) throughout. The scene is left with
+    the door at `start`."""
+    limit = door.door.open_limit
+    sign = math.copysign(1.0, limit - door.door.closed)
+    furthest = limit - sign * LIMIT_MARGIN
+    goal = door.door.closed + sign * float(ctx.rng.uniform(*PUSH_TO))
+    goal = furthest if sign * (goal - furthest) > 0 else goal
+    if sign * (goal - start) < MIN_PUSH or blocked_share(ctx, door, start) < IN_THE_WAY:
+        set_door(ctx, door, start)
+        return None
+    set_door(ctx, door, start)
+    pressed = press_pose(ctx, door, start, float(ctx.rng.uniform(*PRESS_AT)), fingers)
+    if pressed is None:
+        return IKResult(None, "no leaf to press")
+    # The pull leaves the robot beside the leaf's outer face, where the door would swing into it: it walks
+    # round to stand behind the inner face, in front of the fridge, and pushes with its base fixed there.
+    # It faces the hand's pose half-way through the push, so the arm works round the middle of its reach.
+    middle = door.carry(pressed, start, (start + goal) / 2)
+    m = middle.to_transformation_matrix()
+    yaw = math.atan2(m[1, 0], m[0, 0])  # the hand points along the push
+    failures: list[IKResult] = []
+    for _ in range(PUSH_BASES):
+        seed = free_seed(ctx.world, ctx.q, np.asarray(middle.p), yaw, ctx.rng, near=0.45, far=0.8)
+        if isinstance(seed, IKResult):
+            failures.append(seed)
+            continue
+        pre = handle_ik(ctx, door, offset(pressed, PREGRASP), with_fingers(ctx.world.joint_names, seed, fingers), 3)
+        on = handle_ik(ctx, door, pressed, pre.q, tries=2) if pre.q is not None else pre
+        if pre.q is None or on.q is None:
+            failures.append(on)
+            continue
+        approach, hits = straight_path(ctx.world, pre.q, on.q, tolerate=holding(door))
+        move = plan_path(ctx.world, ctx.q, pre.q, ctx.rng) if approach is not None else None
+        if approach is None or move is None:
+            failures.append(IKResult(None, "collision", hits) if approach is None else IKResult(None, "no motion plan"))
+            continue
+        break
+    else:
+        return failures[-1]
+    held = HandleGrasp(pressed, 0.0, 0.0)
+    state = ctx.snapshot()
+    followed = follow_arc(ctx, door, held, on.q, start, goal)
+    if isinstance(followed, IKResult):
+        set_door(ctx, door, start)
+        return followed
+    arc, angles = followed
+    away = handle_ik(ctx, door, offset(door.carry(pressed, start, goal), RELEASE), arc[-1], tries=3)
+    retreat = straight_path(ctx.world, arc[-1], away.q, tolerate=holding(door))[0] if away.q is not None else None
+    if away.q is None or retreat is None or ctx.world.collisions(away.q):
+        set_door(ctx, door, start)
+        return IKResult(None, "no retreat from the pushed door")
+    pushed = ctx.snapshot()
+    set_door(ctx, door, start)
+    return Push(
+        [
+            Segment("move", move, state=state),
+            Segment("approach", approach, state=state, tolerate=door.name),
+            Segment(
+                "push",
+                arc,
+                door=(door.fridge, door.door.joint, start, goal),
+                door_angles=angles,
+                state=state,
+                tolerate=door.name,
+                keep=on_handle(ctx, door, pressed, start),
+            ),
+            Segment("retreat", retreat, state=pushed, tolerate=door.name),
+        ],
+        goal,
+        away.q,
+    )
