@@ -157,8 +157,8 @@ def bind_pull(ctx: Context, fridge: str, door_name: str, samples: int = 10) -> B
         if isinstance(pushed, Push) and _stays_open(ctx, door, pushed.angle, pushed.q):
             ctx.q = pushed.q
         else:
-            # No push called for, or none found: the door stays where the pull left it.
-            ctx.restore(opened_door)
+            if pushed is not None:
+                ctx.restore(opened_door)  # no push found: the door stays where the pull left it
             pushed = None
         return Binding(
             {"q": [float(v) for v in pre.q], "a": [pushed.angle if pushed is not None else goal]},

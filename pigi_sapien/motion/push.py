@@ -58,6 +58,22 @@ def blocked_share(ctx: Context, door: DoorFrame, angle: float) -> float:
     return touched / max(1, len(geometry.spaces) * len(STANDING))
 
 
+def _in_the_way(ctx: Context, door: DoorFrame, angle: float) -> bool:
+    """Whether the door at `angle` blocks most of the bases in front of its fridge (IN_THE_WAY). The fridge's
+    joints end exactly as they were, velocities and drive targets included."""
+    art = ctx.built.articulations[door.fridge]
+    qpos, qvel = art.get_qpos(), art.get_qvel()
+    targets = [joint.get_drive_target() for joint in art.active_joints]
+    try:
+        return blocked_share(ctx, door, angle) >= IN_THE_WAY
+    finally:
+        art.set_qpos(qpos)
+        art.set_qvel(qvel)
+        for joint, target in zip(art.active_joints, targets, strict=True):
+            joint.set_drive_target(target)
+        ctx.world.sync_object(door.fridge)
+
+
 def _entry(pieces: list[np.ndarray], origin: np.ndarray, direction: np.ndarray) -> float | None:
     """How far along `direction` from `origin` the line first enters one of the convex pieces (vertex
     arrays), or None where it misses them all: each piece is the intersection of its hull's half-spaces."""
@@ -119,12 +135,11 @@ def push_further(ctx: Context, door: DoorFrame, start: float, fingers: float) ->
     limit = door.door.open_limit
     sign = math.copysign(1.0, limit - door.door.closed)
     furthest = limit - sign * LIMIT_MARGIN
+    if sign * (furthest - start) < MIN_PUSH or not _in_the_way(ctx, door, start):
+        return None  # touching nothing, drawing nothing: the samples that follow are as without a push
+    set_door(ctx, door, start)
     goal = door.door.closed + sign * float(ctx.rng.uniform(*PUSH_TO))
     goal = furthest if sign * (goal - furthest) > 0 else goal
-    if sign * (goal - start) < MIN_PUSH or blocked_share(ctx, door, start) < IN_THE_WAY:
-        set_door(ctx, door, start)
-        return None
-    set_door(ctx, door, start)
     pressed = press_pose(ctx, door, start, float(ctx.rng.uniform(*PRESS_AT)), fingers)
     if pressed is None:
         return IKResult(None, "no leaf to press")
