@@ -20,7 +20,7 @@ import sapien
 from mplib.pymp.collision_detection import fcl
 
 from pigi_sapien.motion.shapes import Obstacles, RobotShapes, collide, local_sphere, pose_vector
-from pigi_sapien.robot.fetch import END_EFFECTOR, HAND_LINKS, fetch_files
+from pigi_sapien.robot.fetch import BODY_LINKS, END_EFFECTOR, HAND_LINKS, MOBILE_BASE_LINKS, fetch_files
 from pigi_sapien.world.builder import BuiltScene
 
 
@@ -80,13 +80,6 @@ def _place(piece: _Piece, pose: sapien.Pose) -> _Placed:
     world = pose * piece.local_pose
     centre = world.to_transformation_matrix()[:3, :3] @ piece.centre + np.asarray(world.p)
     return _Placed(fcl.CollisionObject(piece.geometry, world.p, world.q), centre, piece.radius)
-
-
-# Links placed by the base and torso alone (not the arm): the body that must fit where a base is sampled.
-BODY_LINKS = (
-    "base_link", "estop_link", "l_wheel_link", "laser_link", "r_wheel_link", "torso_fixed_link",
-    "torso_lift_link", "bellows_link2", "head_pan_link", "head_tilt_link",
-)  # fmt: skip
 
 
 def _hand_model(
@@ -155,6 +148,7 @@ class CollisionWorld:
         self._hands: dict[int, list[tuple[str, _Piece, fcl.CollisionObject]]] = {}  # by finger opening, 0.1 mm
         self._hand_vertices: dict[int, np.ndarray] = {}  # the hand's hull vertices in the gripper frame, likewise
         self._body = np.array([link in BODY_LINKS for link in self.robot.links])
+        self._mobile_base = np.array([link in MOBILE_BASE_LINKS for link in self.robot.links])
         self.sync()
 
     # --- joint orders ---------------------------------------------------------------------------------
@@ -233,12 +227,13 @@ class CollisionWorld:
                     found[(collision.robot_link, collision.obstacle)] = collision
         return list(found.values())
 
-    def body_collisions(self, q: np.ndarray) -> list[str]:
+    def body_collisions(self, q: np.ndarray, base_only: bool = False) -> list[str]:
         """Scene objects the robot's body (base, torso, head; not the arm) touches at q: a base sample
-        that fails this needs no IK."""
+        that fails this needs no IK. With `base_only`, those the wheeled base alone touches."""
         self._check_time()
         centres = self.robot.place(q)
-        return sorted({owner for _, owner in self.robot.contacts(centres, self.obstacles, self._body)})
+        links = self._mobile_base if base_only else self._body
+        return sorted({owner for _, owner in self.robot.contacts(centres, self.obstacles, links)})
 
     def object_collisions(self, name: str) -> list[str]:
         """Other scene objects that object `name` (e.g. a door being swung) intersects now.

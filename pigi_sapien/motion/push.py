@@ -35,16 +35,16 @@ PUSH_BASES = 6  # bases tried to push a door from
 MIN_PUSH = 0.3  # radians: a shorter push is not worth its motions
 PRESS_AT = (0.7, 0.92)  # where the fingertips press the leaf: share of its width out from the hinge
 FINGER_WIDTH = 0.015  # metres a finger spans beyond its inner face, along the closing direction
-# Where the robot's body stands to reach into a compartment (`samplers.sample_base`: 0.55-0.9 m behind the
-# target, up to 0.15 m aside): the bases checked against an open door. A door is in the robot's way where it
-# touches most of them; one it touches only near the fridge leaves the base sampler room further back.
+# Where the robot stands to reach into a compartment (`samplers.sample_base`: 0.55-0.9 m behind the target,
+# up to 0.15 m aside): the bases checked against an open door. A door that touches the wheeled base at any of
+# them fences off the floor the base sampler draws from; only a door swinging at floor level can (a fridge's
+# on a table swings above the table's top).
 STANDING = tuple((d, a) for d in (0.55, 0.725, 0.9) for a in (-0.15, 0.0, 0.15))
-IN_THE_WAY = 0.5  # share of STANDING a door must touch to be pushed further
 
 
 def blocked_share(ctx: Context, door: DoorFrame, angle: float) -> float:
     """The share of the bases in front of the fridge's compartments (STANDING, facing each compartment's
-    centre) where the robot's body touches the door at `angle`. The door is left at `angle`."""
+    centre) where the robot's wheeled base touches the door at `angle`. The door is left at `angle`."""
     geometry = object_geometry(ctx.built.spec.object(door.fridge))
     yaw = fridge_front_yaw(ctx.built, door.fridge) + math.pi  # the direction the robot reaches in
     c, s = math.cos(yaw), math.sin(yaw)
@@ -54,18 +54,19 @@ def blocked_share(ctx: Context, door: DoorFrame, angle: float) -> float:
         centre = door.root[:3, :3] @ np.array(space.box.center) + door.root[:3, 3]
         for distance, lateral in STANDING:
             base = BaseSample(centre[0] - c * distance - s * lateral, centre[1] - s * distance + c * lateral, yaw, 0.0)
-            touched += door.name in ctx.world.body_collisions(seed_at_base(ctx.world.joint_names, ctx.q, base))
+            seed = seed_at_base(ctx.world.joint_names, ctx.q, base)
+            touched += door.name in ctx.world.body_collisions(seed, base_only=True)
     return touched / max(1, len(geometry.spaces) * len(STANDING))
 
 
 def _in_the_way(ctx: Context, door: DoorFrame, angle: float) -> bool:
-    """Whether the door at `angle` blocks most of the bases in front of its fridge (IN_THE_WAY). The fridge's
-    joints end exactly as they were, velocities and drive targets included."""
+    """Whether the door at `angle` touches the wheeled base anywhere in front of its fridge (STANDING). The
+    fridge's joints end exactly as they were, velocities and drive targets included."""
     art = ctx.built.articulations[door.fridge]
     qpos, qvel = art.get_qpos(), art.get_qvel()
     targets = [joint.get_drive_target() for joint in art.active_joints]
     try:
-        return blocked_share(ctx, door, angle) >= IN_THE_WAY
+        return blocked_share(ctx, door, angle) > 0.0
     finally:
         art.set_qpos(qpos)
         art.set_qvel(qvel)

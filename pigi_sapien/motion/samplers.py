@@ -6,6 +6,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pigi_sapien.motion.collision_world import Collision, CollisionWorld
+from pigi_sapien.motion.fingers import PALM_HALF
 from pigi_sapien.motion.kinematics import IKResult
 from pigi_sapien.world.builder import BuiltScene
 from pigi_sapien.world.crops import entity_points
@@ -32,6 +33,34 @@ def approach_yaw(built: BuiltScene, region: str, target: np.ndarray, base_xy: np
         return fridge_front_yaw(built, region.split(":")[0]) + math.pi
     d = target[:2] - base_xy
     return math.atan2(d[1], d[0])
+
+
+# Metres a door's free edge must stand out of the fridge's front for the hand to get in at all: the palm's
+# height (any grasp of food inside, and any placement there, puts the palm past the front).
+SHUT_GAP = 2 * PALM_HALF[1]
+
+
+def shut_in(built: BuiltScene, region: str) -> frozenset[str] | None:
+    """The doors of a fridge compartment when every door in front of it is shut (its free edge less than
+    SHUT_GAP out of the front): nothing goes in or out, whatever the robot does. None for a table, an
+    open-fronted compartment, or one with a door open enough to reach past."""
+    if ":" not in region:
+        return None
+    fridge, space_name = region.split(":")
+    geometry = object_geometry(built.spec.object(fridge))
+    space = next(s for s in geometry.spaces if s.name == space_name)
+    if not space.doors:
+        return None
+    art = built.articulations[fridge]
+    qpos, joints = art.get_qpos(), [j.name for j in art.active_joints]
+    for door in (d for d in geometry.doors if d.name in space.doors):
+        out = np.array(door.handle) - np.array(door.hinge_point)
+        axis = np.array(door.hinge_axis)
+        reach = float(np.linalg.norm(out - (out @ axis) * axis))  # the handle's distance from the hinge
+        turned = min(abs(float(qpos[joints.index(door.joint)]) - door.closed), math.pi / 2)
+        if reach * math.sin(turned) >= SHUT_GAP:
+            return None
+    return frozenset(f"{fridge}:{name}" for name in space.doors)
 
 
 @dataclass(frozen=True)

@@ -41,6 +41,17 @@ END_EFFECTOR = "gripper_link"
 HAND_LINKS = ("wrist_roll_link", "gripper_link", "l_gripper_finger_link", "r_gripper_finger_link")
 # Links that may touch a door while the hand holds its handle: the hand and the wrist behind it.
 HOLDING_LINKS = frozenset({*HAND_LINKS, "wrist_flex_link"})
+# The wheeled base, below the torso: what of the robot stands in the way of things on the floor.
+MOBILE_BASE_LINKS = ("base_link", "estop_link", "l_wheel_link", "laser_link", "r_wheel_link")
+# Links placed by the base and torso alone (not the arm): the body that must fit where a base is sampled.
+BODY_LINKS = (
+    *MOBILE_BASE_LINKS,
+    "torso_fixed_link",
+    "torso_lift_link",
+    "bellows_link2",
+    "head_pan_link",
+    "head_tilt_link",
+)
 # Arm folded beside the torso. The classic Fetch tuck (1.32, 1.4, -0.2, 1.72, 0, 1.66, 0) touches the
 # torso's convex hull in mplib, so the start pose folds the arm the other way, clear of it.
 TUCKED_ARM = (1.32, 0.7, 0.0, -2.0, 0.0, -0.57, 0.0)

@@ -8,9 +8,9 @@ import pytest
 import sapien
 
 from pigi_sapien.config.task import load_task
-from pigi_sapien.motion.collision_world import BODY_LINKS, CollisionWorld
+from pigi_sapien.motion.collision_world import CollisionWorld
 from pigi_sapien.motion.samplers import object_box
-from pigi_sapien.robot.fetch import HAND_LINKS
+from pigi_sapien.robot.fetch import BODY_LINKS, HAND_LINKS
 from pigi_sapien.world.realise import realise
 
 

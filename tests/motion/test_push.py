@@ -15,7 +15,7 @@ from pigi_sapien.motion.fingers import finger_joint
 from pigi_sapien.motion.grasps import offset
 from pigi_sapien.motion.kinematics import pose_error
 from pigi_sapien.motion.pull import HOLD_TOLERANCE, bind_pull
-from pigi_sapien.motion.push import IN_THE_WAY, blocked_share
+from pigi_sapien.motion.push import blocked_share
 from pigi_sapien.motion.results import Binding
 from pigi_sapien.paths import TASKS_DIR
 from pigi_sapien.robot.fetch import HOLDING_LINKS
@@ -38,13 +38,14 @@ def _wide_door(realised: Realised, ctx: Context) -> DoorFrame:
 
 
 def test_generated_doors_on_tables_are_not_in_the_way() -> None:
-    """A generated fridge's door on a table, pulled as far as one pull takes it, leaves the robot room."""
+    """A generated fridge's door on a table swings above the table's top, clear of the wheeled base: it is
+    never pushed."""
     realised = realise(load_task(TASKS_DIR / "one_fridge_table_in.yaml"), 0)
     ctx = Context.create(realised.built, 0)
     for door in object_geometry(realised.spec.object("fridge1")).doors:
         frame = DoorFrame(ctx, "fridge1", door.name)
         for angle in (1.12, 1.4, 1.6):
-            assert blocked_share(ctx, frame, door.closed + angle * np.sign(door.open_limit)) < IN_THE_WAY
+            assert blocked_share(ctx, frame, door.closed + angle * np.sign(door.open_limit)) == 0.0
 
 
 def test_a_full_size_door_is_pushed_out_of_the_way(shared_partnet: Path, tmp_path: Path) -> None:
@@ -57,8 +58,9 @@ def test_a_full_size_door_is_pushed_out_of_the_way(shared_partnet: Path, tmp_pat
         door = _wide_door(realised, ctx)
         shut = door.door.closed
         sign = float(np.sign(door.door.open_limit - shut))
-        assert blocked_share(ctx, door, shut + sign * 1.3) >= IN_THE_WAY, f"{key}: the square door leaves room"
-        assert blocked_share(ctx, door, shut + sign * 2.3) < IN_THE_WAY, f"{key}: pushing would not help"
+        square, pushed_on = (blocked_share(ctx, door, shut + sign * a) for a in (1.3, 2.3))
+        assert square >= 0.5, f"{key}: the door about square to the front leaves room at {1 - square:.0%} of bases"
+        assert pushed_on < square / 2, f"{key}: pushed on, the door still fences off {pushed_on:.0%} of bases"
         set_door(ctx, door, shut)
         start = ctx.snapshot()
         pushed: Binding | None = None
