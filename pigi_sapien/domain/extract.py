@@ -46,6 +46,8 @@ def problem_from_spec(spec: SceneSpec) -> Problem:
                     _lit("AtPosition", name, symbol),
                 }
                 init.add(_lit("Closed", name) if abs(value - door.closed) < 1e-6 else _lit("Open", name))
+                if door.handle_part:  # what a parallel gripper could hold (`assets/handles.py`)
+                    init.add(_lit("HasHandle", name))
             for space in geometry.spaces:
                 name = f"{obj.name}:{space.name}"
                 spaces.append(name)

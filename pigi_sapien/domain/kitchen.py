@@ -9,7 +9,8 @@ Actions, with discrete arguments before the semicolon and continuous ones after 
 Rules of the abstraction (what the symbolic planner knows):
 - every manipulation is preceded by exactly one move, so a skeleton alternates move and manipulation
   and ends on the manipulation that achieves the goal;
-- a door is pulled at most once per plan, from its initial position (open or closed) to a free angle;
+- a door is pulled by its handle (`HasHandle`, found when the model is prepared), at most once per plan,
+  from its initial position (open or closed) to a free angle; a door without a handle stays as it is;
   an initially open door may be opened further or left alone;
 - place uses a fresh optimistic pose in the region, or the food's initial pose when it goes back to
   its initial region;
@@ -33,6 +34,7 @@ PREDICATES: dict[str, tuple[str, ...]] = {
     "Space": ("?r",),
     "Fridge": ("?x",),
     "Door": ("?d",),
+    "HasHandle": ("?d",),  # a door the hand can pull: one without a handle is never pulled
     "IsJoint": ("?d", "?x"),
     "IsSpaceOf": ("?r", "?x"),
     "Containable": ("?o", "?r"),
@@ -117,6 +119,7 @@ def apply(problem: Problem, state: frozenset[Literal], action: Action, used: set
             a1, a2, q, _, _ = action.values
             for lit in (
                 Literal("Door", (door,)),
+                Literal("HasHandle", (door,)),
                 Literal("AtPosition", (door, a1)),
                 Literal("HandEmpty"),
                 Literal("AtBConf", (q,)),

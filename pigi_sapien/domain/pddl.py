@@ -30,7 +30,7 @@ def to_pddl_domain() -> str:
     :effect (not (CanMove)))
   (:action pull_open
     :parameters (?d ?a1 ?a2)
-    :precondition (and (not (CanMove)) (Door ?d) (AtPosition ?d ?a1) (NewAngle ?d ?a2) (HandEmpty)
+    :precondition (and (not (CanMove)) (Door ?d) (HasHandle ?d) (AtPosition ?d ?a1) (NewAngle ?d ?a2) (HandEmpty)
                        (not (Pulled ?d)))
     :effect (and (CanMove) (Pulled ?d) (Open ?d) (not (Closed ?d)) (AtPosition ?d ?a2) (not (AtPosition ?d ?a1))))
   (:action pick

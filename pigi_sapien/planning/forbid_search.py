@@ -49,7 +49,8 @@ def _compile(problem: Problem) -> _Compiled:
     placeable = set(problem.holds("Containable")) | set(problem.holds("Stackable"))
     region_order = [o.name for o in problem.objects if o.kind in ("table", "space")]
     regions = tuple(tuple(r for r in region_order if (f, r) in placeable) for f in foods)
-    doors = tuple(o.name for o in problem.of_kind("door"))
+    handled = {d for (d,) in problem.holds("HasHandle")}
+    doors = tuple(o.name for o in problem.of_kind("door") if o.name in handled)  # the doors that can be pulled
     positions = {d: a for d, a in problem.holds("AtPosition")}
     holding = [index[lit.args[0]] for lit in problem.goal if lit.predicate == "Holding"]
     places = tuple((index[lit.args[0]], lit.args[1]) for lit in problem.goal if lit.predicate in ("In", "On"))

@@ -21,6 +21,7 @@ def one_door_problem(goal: tuple[Literal, ...] | None = None, door_open: bool = 
         L("Table", "table1"),
         L("Fridge", "fridge1"),
         L("Door", "fridge1:door1"),
+        L("HasHandle", "fridge1:door1"),
         L("IsJoint", "fridge1:door1", "fridge1"),
         L("Space", "fridge1:space1"),
         L("IsSpaceOf", "fridge1:space1", "fridge1"),

@@ -37,6 +37,16 @@ def test_a_door_is_pulled_once() -> None:
         )
 
 
+def test_a_door_is_pulled_by_its_handle() -> None:
+    p = one_door_problem()
+    handless = p.__class__(p.name, p.objects, tuple(x for x in p.init if x.predicate != "HasHandle"), p.goal, p.values)
+    pull = Action("pull_open", ("fridge1:door1",), ("a0", "?a1", "?q1", "?g1", "?t1"))
+    plan = _plan(Action("move", (), ("q0", "?q1")), pull)
+    assert simulate(p, plan)
+    with pytest.raises(InapplicableAction, match="HasHandle"):
+        simulate(handless, plan)
+
+
 def test_place_sets_in_or_on_and_back_at_the_initial_pose() -> None:
     p = one_door_problem()
     moves = [Action("move", (), (f"?q{i}" if i else "q0", f"?q{i + 1}")) for i in range(4)]

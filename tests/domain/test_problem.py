@@ -2,6 +2,7 @@ from pathlib import Path
 
 import pytest
 
+from pigi_sapien.assets.catalog import entry_geometry, find_entry, resolve_root
 from pigi_sapien.config.task import load_task
 from pigi_sapien.domain.extract import problem_from_spec
 from pigi_sapien.domain.kitchen import check_goal
@@ -53,3 +54,27 @@ def test_extraction_from_a_scene_spec(task_path: Path) -> None:
     food_names = {o.name for o in problem.objects if o.kind == "food"}
     for lit in problem.init:
         assert not (set(lit.args) & door_names and set(lit.args) & food_names)
+
+
+@pytest.mark.parametrize("task", ["two_fridge_in", "two_fridge_in_real"])
+def test_a_door_has_a_handle_exactly_where_the_model_has_one(task: str, request: pytest.FixtureRequest) -> None:
+    """`HasHandle` comes from the handle found when the model was prepared (`assets/handles.py`): the generated
+    fridges' doors all have one; among the shared real fridges MiniFridge/11709's have none."""
+    if task.endswith("_real"):
+        request.getfixturevalue("shared_partnet")  # skips without ../shared/partnet_mobility
+    seen: dict[str, bool] = {}
+    for seed in range(12):
+        spec = layout_spec(load_task(Path(f"tasks/{task}.yaml")), seed)
+        problem = problem_from_spec(spec)
+        handled = {d for (d,) in problem.holds("HasHandle")}
+        for obj in spec.objects:
+            if obj.kind != "fridge":
+                continue
+            for door in entry_geometry(find_entry(resolve_root(obj.model.root), obj.model.key)).doors:
+                has = f"{obj.name}:{door.name}" in handled
+                assert has == bool(door.handle_part), f"{obj.model.key} {door.name}"
+                seen[obj.model.key] = seen.get(obj.model.key, False) or has
+    if task == "two_fridge_in":
+        assert all(seen.values())
+    else:
+        assert seen.get("MiniFridge/11709") is False and seen.get("MiniFridge/10797") is True

@@ -161,8 +161,15 @@ def check_solution(folder: Path) -> Report:
         positions = np.asarray(segment["positions"], dtype=float)
         report.limit_violations += _limits(segment["kind"], times, positions, names, limits[np.argsort(order)])
         # The hand may touch the door it pulls while it closes on the handle, pulls and lets go; not while
-        # it approaches or retreats with the fingers open.
-        near_pull = {index - 1, index, index + 1} & pulls if segment["kind"] in ("close", "pull", "release") else set()
+        # it approaches or retreats with the fingers open. It presses a door it pushes on from the end of the
+        # approach to the start of the retreat.
+        near = {index - 1, index, index + 1} & pulls
+        if segment["kind"] in ("close", "pull", "release"):
+            near_pull = near
+        elif segment["kind"] in ("approach", "push", "retreat"):
+            near_pull = {i for i in near if segments[i]["kind"] == "push"}
+        else:
+            near_pull = set()
         pulled = {segments[i]["door"][0] + ":" + _door_name(built, segments[i]["door"]) for i in near_pull}
         held = segment["held"]
         # Let go: the food stays between the opening fingers, then rests where it settled (plan.json).

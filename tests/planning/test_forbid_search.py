@@ -50,6 +50,20 @@ def test_an_open_door_can_still_be_pulled() -> None:
     assert counts == {2: 1, 4: 1}
 
 
+def test_a_door_without_a_handle_is_never_pulled() -> None:
+    # Without HasHandle (no handle was found on the door) only the plan that leaves the door alone remains.
+    problem = one_door_problem(cheese=True)
+    handless = Problem(
+        problem.name,
+        problem.objects,
+        tuple(lit for lit in problem.init if lit.predicate != "HasHandle"),
+        problem.goal,
+        problem.values,
+    )
+    assert _counts(handless, 8) == {2: 1, 6: 2}
+    assert all(a.name != "pull_open" for s in ForbidSearch(handless, max_length=8).next_batch(100) for a in s.actions)
+
+
 @pytest.fixture(scope="module")
 def two_fridge_problem() -> Problem:
     return problem_from_spec(layout_spec(load_task(Path("tasks/two_fridge_in.yaml")), 0))
