@@ -3,7 +3,8 @@ scene's initial state a few times with different seeds (`motion.pull.bind_pull`)
 
 Doors whose pull fails at once for a reason no robot pose changes (no handle, already at its limit, its
 swing hits something) are skipped, so the count is over doors the robot could open. Prints one line per
-door (seed, model, door, initial angle, successes) and the total. Run:
+door (seed, model, door, initial angle, successes, and how many of them pushed the door on past square,
+`motion/push.py`) and the totals. Run:
 `.venv/bin/python scripts/bench_pulls.py two_fridge_in_real --problems 6 --tries 4`.
 """
 
@@ -26,7 +27,7 @@ def main() -> None:
     parser.add_argument("--problems", type=int, default=6)
     parser.add_argument("--tries", type=int, default=4)
     args = parser.parse_args()
-    bound = tried = 0
+    bound = tried = pushed = 0
     start = time.perf_counter()
     for seed in range(args.problems):
         realised = realise(load_task(TASKS_DIR / f"{args.task}.yaml"), seed)
@@ -34,7 +35,7 @@ def main() -> None:
         initial = ctx.snapshot()
         for fridge in (o for o in realised.spec.objects if o.kind == "fridge"):
             for door, angle in fridge.doors:
-                successes = attempts = 0
+                successes = attempts = pushes = 0
                 for i in range(args.tries):
                     ctx.restore(initial)
                     ctx.rng = np.random.default_rng(100 + i)
@@ -43,9 +44,13 @@ def main() -> None:
                         break  # nothing the robot does opens this door from here
                     attempts += 1
                     successes += not isinstance(result, Failure)
-                bound, tried = bound + successes, tried + attempts
-                print(f"seed {seed:3d} {fridge.model.key:18s} {door:6s} from {angle:5.2f} rad: {successes}/{attempts}")
-    print(f"{args.task}: {bound}/{tried} pulls bound in {time.perf_counter() - start:.0f} s")
+                    pushes += not isinstance(result, Failure) and any(s.kind == "push" for s in result.segments)
+                bound, tried, pushed = bound + successes, tried + attempts, pushed + pushes
+                print(
+                    f"seed {seed:3d} {fridge.model.key:18s} {door:6s} from {angle:5.2f} rad: {successes}/{attempts}"
+                    f" ({pushes} pushed on)"
+                )
+    print(f"{args.task}: {bound}/{tried} pulls bound ({pushed} pushed on) in {time.perf_counter() - start:.0f} s")
 
 
 if __name__ == "__main__":
