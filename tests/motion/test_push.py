@@ -26,7 +26,7 @@ from tests.motion.test_real_fridges import closed_scene
 PRESSING = 0.005  # metres
 
 
-def _full_size(shared: Path) -> list[str]:
+def full_size_fridges(shared: Path) -> list[str]:
     return [e.key for e in load_catalog(shared) if e.kind == "fridge" and entry_geometry(e).fridge_class == "full"]
 
 
@@ -49,7 +49,7 @@ def test_generated_doors_on_tables_are_not_in_the_way() -> None:
 
 
 def test_a_full_size_door_is_pushed_out_of_the_way(shared_partnet: Path, tmp_path: Path) -> None:
-    keys = _full_size(shared_partnet)
+    keys = full_size_fridges(shared_partnet)
     if not keys:
         pytest.skip(f"no full-size real fridge under {shared_partnet}")
     for key in keys:
