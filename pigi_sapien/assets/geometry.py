@@ -67,6 +67,13 @@ class Door:
     def open_limit(self) -> float:
         return self.upper if self.open_sign > 0 else self.lower
 
+    def handle_lever(self) -> np.ndarray:
+        """The handle's offset from the hinge axis, square to it (model frame, door shut): its length is the
+        handle's distance from the hinge, its direction points from the hinge towards the free edge."""
+        out = np.array(self.handle) - np.array(self.hinge_point)
+        axis = np.array(self.hinge_axis)
+        return np.asarray(out - (out @ axis) * axis)
+
 
 PLACE_MARGIN = 0.01  # metres a placed object keeps from a space's walls
 HEADROOM = 0.02  # metres a placed object keeps under a space's top

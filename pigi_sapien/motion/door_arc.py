@@ -129,13 +129,13 @@ ArcPoint = tuple[float, np.ndarray]  # (door angle, configuration)
 
 
 def follow_on(
-    ctx: Context, door: DoorFrame, held: HandleGrasp, start: float, a: ArcPoint, b: ArcPoint
+    ctx: Context, door: DoorFrame, grasp: sapien.Pose, start: float, a: ArcPoint, b: ArcPoint
 ) -> list[ArcPoint] | IKResult:
     """Arc configurations after `a` up to `b` (angle, q) such that the joint interpolation between each
     two keeps the hand on the handle: where it does not (IK solutions that differ in the arm's redundant
     motion swing the hand off the handle between them), IK is solved again halfway, up to FOLLOW_DEPTH
     times. The straight motion between each two is collision-checked with the door at the later angle."""
-    check = on_handle(ctx, door, held.grasp, start)
+    check = on_handle(ctx, door, grasp, start)
     fractions = np.linspace(0.0, 1.0, FOLLOW_CHECKS + 2)[1:-1]
     out: list[ArcPoint] = []
     pending = [(a, b, 0)]
@@ -153,7 +153,7 @@ def follow_on(
             return IKResult(None, "unreachable", error=0.0)  # the arm cannot follow the handle smoothly here
         middle = (a0 + a1) / 2
         set_door(ctx, door, middle)
-        result = handle_ik(ctx, door, door.carry(held.grasp, start, middle), (q0 + q1) / 2, tries=1)
+        result = handle_ik(ctx, door, door.carry(grasp, start, middle), (q0 + q1) / 2, tries=1)
         if result.q is None:
             return result
         # Depth first, earlier half first: `out` grows in arc order.
@@ -162,7 +162,7 @@ def follow_on(
 
 
 def follow_arc(
-    ctx: Context, door: DoorFrame, held: HandleGrasp, seed: np.ndarray, start: float, goal: float
+    ctx: Context, door: DoorFrame, grasp: sapien.Pose, seed: np.ndarray, start: float, goal: float
 ) -> tuple[np.ndarray, np.ndarray] | IKResult:
     """Joint path following the handle from `start` to `goal` (the door moved along) and the door's
     angle at each configuration; or why not."""
@@ -175,12 +175,12 @@ def follow_arc(
             # The door itself would swing into something: no arm motion can fix that.
             return IKResult(None, "collision", [Collision(door.name, b) for b in blocked])
         last = path[-1][1]
-        result = handle_ik(ctx, door, door.carry(held.grasp, start, float(angle)), last, tries=3)
+        result = handle_ik(ctx, door, door.carry(grasp, start, float(angle)), last, tries=3)
         if result.q is None:
             return result
         if np.max(np.abs(result.q - last)) > 0.6:
             return IKResult(None, "unreachable", error=0.0)  # a jump: the arm would flip mid-pull
-        followed = follow_on(ctx, door, held, start, path[-1], (float(angle), result.q))
+        followed = follow_on(ctx, door, grasp, start, path[-1], (float(angle), result.q))
         if isinstance(followed, IKResult):
             return followed
         path += followed

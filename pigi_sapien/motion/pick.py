@@ -15,7 +15,7 @@ from pigi_sapien.motion.grasps import fits, offset, side_grasps, top_grasps
 from pigi_sapien.motion.kinematics import IKResult, solve_ik
 from pigi_sapien.motion.paths import plan_path, straight_path
 from pigi_sapien.motion.results import Binding, Failure, Segment
-from pigi_sapien.motion.samplers import approach_yaw, free_seed, shut_in
+from pigi_sapien.motion.samplers import approach_yaw, free_seed, shut_failure
 from pigi_sapien.world.builder import BuiltScene
 from pigi_sapien.world.crops import entity_points
 
@@ -210,9 +210,9 @@ def bind_pick(
 ) -> Binding | Failure:
     """Move to a base configuration, reach in, grasp, lift and back out with the food; with `then`, the
     grasps it accepts (those the next action can use) are tried first."""
-    shut = shut_in(ctx.built, region)
+    shut = shut_failure(ctx.built, region)
     if shut is not None:  # no grasp inside a shut compartment, whatever the robot does
-        return Failure(f"collision with {min(shut)}", {f"collision with {min(shut)}": 1}, blockers=shut)
+        return shut
     causes: dict[str, int] = {}
     last: Failure | None = None
     for _ in range(attempts):

@@ -16,7 +16,7 @@ from pigi_sapien.motion.kinematics import IKResult, solve_ik
 from pigi_sapien.motion.paths import plan_path, straight_path
 from pigi_sapien.motion.pick import APPROACH_CHECKS, LIFT, PREGRASP, GraspCheck, lifted
 from pigi_sapien.motion.results import Binding, Failure, Segment
-from pigi_sapien.motion.samplers import approach_yaw, free_seed, object_box, shut_in
+from pigi_sapien.motion.samplers import approach_yaw, free_seed, object_box, shut_failure
 from pigi_sapien.robot.fetch import ARM_JOINTS
 from pigi_sapien.world.builder import TIMESTEP
 from pigi_sapien.world.sampler import object_geometry
@@ -212,9 +212,9 @@ def bind_place(
     lack of room or on the hand alone the failure names its blockers (`Failure.blockers`), with the food:
     its grasp came from the pick."""
     assert ctx.held is not None and ctx.held.food == food
-    shut = shut_in(ctx.built, region)
+    shut = shut_failure(ctx.built, region)
     if shut is not None:  # nothing goes into a shut compartment, however the food is held
-        return Failure(f"collision with {min(shut)}", {f"collision with {min(shut)}": 1}, blockers=shut)
+        return shut
     grasp_in_object = ctx.held.grasp_in_object
     failures: list[IKResult] = []
     causes: dict[str, int] = {}

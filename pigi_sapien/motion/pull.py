@@ -111,7 +111,7 @@ def bind_pull(ctx: Context, fridge: str, door_name: str, samples: int = 10) -> B
             continue
         gripping = with_fingers(names, at.q, fitted.closed)
         close = straight_path(ctx.world, at.q, gripping, tolerate=holding(door))[0]
-        followed = follow_arc(ctx, door, fitted, gripping, start, goal) if close is not None else None
+        followed = follow_arc(ctx, door, fitted.grasp, gripping, start, goal) if close is not None else None
         if not isinstance(followed, tuple):
             set_door(ctx, door, start)
             if followed is not None:

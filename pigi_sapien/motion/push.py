@@ -19,7 +19,6 @@ from pigi_sapien.motion.context import Context
 from pigi_sapien.motion.door_arc import DoorFrame, follow_arc, handle_ik, holding, on_handle, set_door
 from pigi_sapien.motion.fingers import PAD_X, PAD_Z, with_fingers
 from pigi_sapien.motion.grasps import frame, offset
-from pigi_sapien.motion.handle_fit import HandleGrasp
 from pigi_sapien.motion.kinematics import IKResult
 from pigi_sapien.motion.paths import plan_path, straight_path
 from pigi_sapien.motion.results import Segment
@@ -103,7 +102,7 @@ def press_pose(ctx: Context, door: DoorFrame, angle: float, share: float, finger
     n = door.front
     out = np.array(door.door.handle) - hinge
     height = float(out @ axis)
-    across = out - height * axis - float(out @ n) * n
+    across = door.door.handle_lever() - float(out @ n) * n
     across /= np.linalg.norm(across)  # from the hinge towards the free edge, in the leaf's plane
     to_shut = np.linalg.inv(door.motion(angle))
     pieces = [p @ to_shut[:3, :3].T + to_shut[:3, 3] for e in ctx.built.segments[door.name] for p in shape_points(e)]
@@ -169,9 +168,8 @@ def push_further(ctx: Context, door: DoorFrame, start: float, fingers: float) ->
         break
     else:
         return failures[-1]
-    held = HandleGrasp(pressed, 0.0, 0.0)
     state = ctx.snapshot()
-    followed = follow_arc(ctx, door, held, on.q, start, goal)
+    followed = follow_arc(ctx, door, pressed, on.q, start, goal)
     if isinstance(followed, IKResult):
         set_door(ctx, door, start)
         return followed

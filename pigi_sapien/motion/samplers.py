@@ -8,6 +8,7 @@ import numpy as np
 from pigi_sapien.motion.collision_world import Collision, CollisionWorld
 from pigi_sapien.motion.fingers import PALM_HALF
 from pigi_sapien.motion.kinematics import IKResult
+from pigi_sapien.motion.results import Failure
 from pigi_sapien.world.builder import BuiltScene
 from pigi_sapien.world.crops import entity_points
 from pigi_sapien.world.sampler import object_geometry
@@ -54,13 +55,20 @@ def shut_in(built: BuiltScene, region: str) -> frozenset[str] | None:
     art = built.articulations[fridge]
     qpos, joints = art.get_qpos(), [j.name for j in art.active_joints]
     for door in (d for d in geometry.doors if d.name in space.doors):
-        out = np.array(door.handle) - np.array(door.hinge_point)
-        axis = np.array(door.hinge_axis)
-        reach = float(np.linalg.norm(out - (out @ axis) * axis))  # the handle's distance from the hinge
         turned = min(abs(float(qpos[joints.index(door.joint)]) - door.closed), math.pi / 2)
-        if reach * math.sin(turned) >= SHUT_GAP:
+        if float(np.linalg.norm(door.handle_lever())) * math.sin(turned) >= SHUT_GAP:
             return None
     return frozenset(f"{fridge}:{name}" for name in space.doors)
+
+
+def shut_failure(built: BuiltScene, region: str) -> Failure | None:
+    """The failure of any pick from or place into `region` when it is shut (`shut_in`), naming its doors as
+    blockers; None when it is not."""
+    shut = shut_in(built, region)
+    if shut is None:
+        return None
+    reason = f"collision with {min(shut)}"
+    return Failure(reason, {reason: 1}, blockers=shut)
 
 
 @dataclass(frozen=True)

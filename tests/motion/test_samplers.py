@@ -15,12 +15,6 @@ from pigi_sapien.world.realise import realise
 from pigi_sapien.world.sampler import object_geometry
 
 
-def _handle_reach(frame: DoorFrame) -> float:
-    out = np.array(frame.door.handle) - np.array(frame.door.hinge_point)
-    axis = np.array(frame.door.hinge_axis)
-    return float(np.linalg.norm(out - (out @ axis) * axis))
-
-
 def test_a_compartment_is_shut_until_its_door_leaves_room_for_the_palm() -> None:
     config = load_task(Path("tasks/one_fridge_table_in.yaml"))
     config = config.model_copy(update={"scene": config.scene.model_copy(update={"door_closed_probability": 1.0})})
@@ -33,7 +27,8 @@ def test_a_compartment_is_shut_until_its_door_leaves_room_for_the_palm() -> None
     assert shut_in(realised.built, "table1") is None
     frame = DoorFrame(ctx, "fridge1", space.doors[0])
     sign = float(np.sign(frame.door.open_limit - frame.door.closed))
-    gap_angle = math.asin(SHUT_GAP / _handle_reach(frame))  # the free edge SHUT_GAP out of the front
+    reach = float(np.linalg.norm(frame.door.handle_lever()))
+    gap_angle = math.asin(SHUT_GAP / reach)  # the free edge SHUT_GAP out of the front
     set_door(ctx, frame, frame.door.closed + sign * 0.9 * gap_angle)
     assert shut_in(realised.built, target) == doors
     set_door(ctx, frame, frame.door.closed + sign * 1.1 * gap_angle)
