@@ -2,7 +2,7 @@
 
 Each collision shape of every scene object is an FCL object owned by its object's name, so a collision
 can be reported as "collision with fridge1:door1". Doors are synced at their current angles. Checks run
-FCL's narrow phase on the pairs whose bounding spheres meet (`shapes.py`), with mplib's model placing
+FCL's narrow phase on the pairs whose bounding boxes meet (`shapes.py`), with mplib's model placing
 the robot's shapes and its SRDF choosing the self-collision pairs.
 
 A held object leaves the obstacles and is checked shape by shape at the pose forward kinematics gives
@@ -19,7 +19,7 @@ import numpy as np
 import sapien
 from mplib.pymp.collision_detection import fcl
 
-from pigi_sapien.motion.shapes import Obstacles, RobotShapes, collide, local_sphere, pose_vector
+from pigi_sapien.motion.shapes import Obstacles, RobotShapes, collide, local_box, pose_vector, world_box
 from pigi_sapien.robot.fetch import BODY_LINKS, END_EFFECTOR, HAND_LINKS, MOBILE_BASE_LINKS, fetch_files
 from pigi_sapien.world.builder import BuiltScene
 
@@ -37,8 +37,12 @@ class _Piece:
 
     geometry: fcl.CollisionGeometry
     local_pose: sapien.Pose
-    centre: np.ndarray  # bounding-sphere centre in the shape's frame
-    radius: float
+    centre: np.ndarray  # bounding-box centre in the shape's frame
+    half: np.ndarray  # and its half-extents
+
+    def box(self, frame: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The world box bounding this shape were its frame at `frame` (4 x 4)."""
+        return world_box(frame[:3, :3], frame[:3, 3], self.centre, self.half)
 
 
 def _pieces(entity: sapien.Entity) -> list[_Piece]:
@@ -56,8 +60,8 @@ def _pieces(entity: sapien.Entity) -> list[_Piece]:
                 geometry = fcl.Box(2 * np.asarray(shape.get_half_size(), dtype=np.float64))
             else:
                 continue
-            centre, radius = local_sphere(geometry)
-            out.append(_Piece(geometry, shape.get_local_pose(), centre, radius))
+            centre, half = local_box(geometry)
+            out.append(_Piece(geometry, shape.get_local_pose(), centre, half))
     return out
 
 
@@ -72,14 +76,14 @@ class _Placed:
     """A piece at its current world pose."""
 
     object: fcl.CollisionObject
-    centre: np.ndarray
-    radius: float
+    centre: np.ndarray  # world bounding box
+    half: np.ndarray
 
 
 def _place(piece: _Piece, pose: sapien.Pose) -> _Placed:
     world = pose * piece.local_pose
-    centre = world.to_transformation_matrix()[:3, :3] @ piece.centre + np.asarray(world.p)
-    return _Placed(fcl.CollisionObject(piece.geometry, world.p, world.q), centre, piece.radius)
+    centre, half = piece.box(world.to_transformation_matrix())
+    return _Placed(fcl.CollisionObject(piece.geometry, world.p, world.q), centre, half)
 
 
 def _hand_model(
@@ -92,11 +96,12 @@ def _hand_model(
     gripper = model.get_link_pose(planner.move_group_link_id)
     to_gripper = sapien.Pose(gripper[:3], gripper[3:]).inv().to_transformation_matrix()
     out = []
-    for link, obj, centre, radius in zip(robot.links, robot.objects, robot.local_centres, robot.radii, strict=True):
+    shapes = zip(robot.links, robot.objects, robot.local_centres, robot.local_halves, strict=True)
+    for link, obj, centre, half in shapes:
         if link in HAND_LINKS:
             m = np.eye(4)
             m[:3, :3], m[:3, 3] = obj.get_rotation(), obj.get_translation()
-            piece = _Piece(obj.get_collision_geometry(), sapien.Pose(to_gripper @ m), centre, float(radius))
+            piece = _Piece(obj.get_collision_geometry(), sapien.Pose(to_gripper @ m), centre, half)
             out.append((link, piece, fcl.CollisionObject(piece.geometry, np.zeros(3), np.array([1.0, 0, 0, 0]))))
     return out
 
@@ -180,7 +185,7 @@ class CollisionWorld:
             [p.object for _, p in items],
             [name for name, _ in items],
             np.array([p.centre for _, p in items]).reshape(-1, 3),
-            np.array([p.radius for _, p in items]),
+            np.array([p.half for _, p in items]).reshape(-1, 3),
         )
 
     def sync_object(self, name: str) -> None:
@@ -243,7 +248,7 @@ class CollisionWorld:
         family = name.split(":")[0]
         hits: set[str] = set()
         for mine in self._placed.get(name, []):
-            for k in self.obstacles.near(mine.centre, mine.radius):
+            for k in self.obstacles.near(mine.centre, mine.half):
                 owner = self.obstacles.owners[k]
                 if owner.split(":")[0] == family or owner in hits:
                     continue
@@ -257,7 +262,7 @@ class CollisionWorld:
         for piece, obj, in_gripper in self._held:
             m = gripper @ in_gripper
             obj.set_transformation(pose_vector(sapien.Pose(m)))
-            for k in self.obstacles.near(m[:3, :3] @ piece.centre + m[:3, 3], piece.radius):
+            for k in self.obstacles.near(*piece.box(m)):
                 owner = self.obstacles.owners[k]
                 if owner not in hits and collide(obj, self.obstacles.objects[k]):
                     hits.add(owner)
@@ -305,7 +310,7 @@ class CollisionWorld:
         found: dict[tuple[str, str], Collision] = {}
         for link, piece, obj, m in shapes:
             obj.set_transformation(pose_vector(sapien.Pose(m)))
-            for k in self.obstacles.near(m[:3, :3] @ piece.centre + m[:3, 3], piece.radius):
+            for k in self.obstacles.near(*piece.box(m)):
                 owner = self.obstacles.owners[k]
                 if (
                     (link, owner) not in found

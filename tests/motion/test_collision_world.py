@@ -1,5 +1,6 @@
-"""The sphere-culled checker against mplib's own full check, and the hand and body checks against the
-whole robot's, on random configurations in a real kitchen."""
+"""The box-culled checker against mplib's own full check, and the hand and body checks against the
+whole robot's, on random configurations in a generated kitchen and in one of real fridges (hundreds of
+hollow-body pieces)."""
 
 from pathlib import Path
 
@@ -10,13 +11,16 @@ import sapien
 from pigi_sapien.config.task import load_task
 from pigi_sapien.motion.collision_world import CollisionWorld
 from pigi_sapien.motion.samplers import object_box
+from pigi_sapien.paths import shared_partnet_dir
 from pigi_sapien.robot.fetch import BODY_LINKS, HAND_LINKS
 from pigi_sapien.world.realise import realise
 
 
-@pytest.fixture(scope="module")
-def world() -> CollisionWorld:
-    return CollisionWorld(realise(load_task(Path("tasks/two_fridge_in.yaml")), 0).built)
+@pytest.fixture(scope="module", params=["two_fridge_in", "two_fridge_in_real"])
+def world(request: pytest.FixtureRequest) -> CollisionWorld:
+    if request.param.endswith("_real") and shared_partnet_dir() is None:
+        pytest.skip("../shared/partnet_mobility is not present")
+    return CollisionWorld(realise(load_task(Path(f"tasks/{request.param}.yaml")), 0).built)
 
 
 def _configurations(world: CollisionWorld, n: int, seed: int = 0) -> list[np.ndarray]:
