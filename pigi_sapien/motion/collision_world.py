@@ -11,7 +11,7 @@ objects, PlanningWorld::collideWithOthers, so that could not be used.)
 """
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 
 import mplib
@@ -128,6 +128,14 @@ def _ignored(name: str, ignore: tuple[str, ...]) -> bool:
     return any(name.startswith(i) for i in ignore)
 
 
+@dataclass
+class CheckLog:
+    """What the checks met since the log was started: SAMPLE-PLAN's conflict set for a failed binding."""
+
+    touched: set[str] = field(default_factory=set)  # scene objects any check found in contact
+    failed_moves: int = 0  # moves (`paths.plan_path`) that found no path
+
+
 class OutOfTime(Exception):
     """A check was asked for after `CollisionWorld.deadline`: refinement stops wherever it is."""
 
@@ -138,6 +146,7 @@ class CollisionWorld:
         # perf_counter() time after which every check raises OutOfTime. Every binder, IK and motion planner
         # checks collisions often (sub-millisecond each), so this stops refinement within moments of it.
         self.deadline: float | None = None
+        self.log = CheckLog()
         self.planner = _planner()
         self.robot = RobotShapes(self.planner.robot)
         self.joint_names: list[str] = list(self.planner.user_joint_names)
@@ -230,6 +239,7 @@ class CollisionWorld:
             for collision in self._held_collisions(q):
                 if not _ignored(collision.obstacle, ignore):
                     found[(collision.robot_link, collision.obstacle)] = collision
+        self.log.touched.update(owner for _, owner in found if owner != "self")
         return list(found.values())
 
     def body_collisions(self, q: np.ndarray, base_only: bool = False) -> list[str]:
@@ -238,7 +248,9 @@ class CollisionWorld:
         self._check_time()
         centres = self.robot.place(q)
         links = self._mobile_base if base_only else self._body
-        return sorted({owner for _, owner in self.robot.contacts(centres, self.obstacles, links)})
+        owners = sorted({owner for _, owner in self.robot.contacts(centres, self.obstacles, links)})
+        self.log.touched.update(owners)
+        return owners
 
     def object_collisions(self, name: str) -> list[str]:
         """Other scene objects that object `name` (e.g. a door being swung) intersects now.
@@ -254,6 +266,7 @@ class CollisionWorld:
                     continue
                 if collide(mine.object, self.obstacles.objects[k]):
                     hits.add(owner)
+        self.log.touched.update(hits)
         return sorted(hits)
 
     def _held_collisions(self, q: np.ndarray) -> list[Collision]:
@@ -318,6 +331,7 @@ class CollisionWorld:
                     and collide(obj, self.obstacles.objects[k])
                 ):
                     found[(link, owner)] = Collision(link, owner)
+        self.log.touched.update(owner for _, owner in found)
         return list(found.values())
 
     def end_effector_pose(self, q: np.ndarray) -> sapien.Pose:

@@ -76,12 +76,14 @@ def solve_ik(
     hi[~free] = seed[~free]
     goal = np.concatenate([target.p, target.q]).astype(np.float64)
     best = IKResult(None, "unreachable")
+    arm_index = [world.index(j) for j in ARM_JOINTS]
+    # After the seed itself, the fixed arm seeds it does not already hold, then random arms.
+    fixed = [arm for arm in ARM_SEEDS if not np.allclose(seed[arm_index], arm)]
     for attempt in range(tries):
         init = np.asarray(seed, dtype=np.float64).copy()
-        if 1 <= attempt <= len(ARM_SEEDS):
-            for joint, value in zip(ARM_JOINTS, ARM_SEEDS[attempt - 1], strict=True):
-                init[world.index(joint)] = value
-        elif attempt > len(ARM_SEEDS):
+        if 1 <= attempt <= len(fixed):
+            init[arm_index] = fixed[attempt - 1]
+        elif attempt > len(fixed):
             arm = np.array([n in ARM_JOINTS for n in world.joint_names]) & free
             init[arm] = rng.uniform(lo[arm], hi[arm])
         q, _, _ = planner.pinocchio_model.compute_IK_CLIK_JL(

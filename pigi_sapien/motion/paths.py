@@ -8,6 +8,7 @@ from dataclasses import replace
 import numpy as np
 
 from pigi_sapien.motion.collision_world import Collision, CollisionWorld
+from pigi_sapien.motion.fingers import with_fingers
 from pigi_sapien.motion.rrt import RRTSettings, densify, rrt_connect, segment_steps
 from pigi_sapien.robot.fetch import ARM_JOINTS, BASE_JOINTS, SWEEP_RADII
 
@@ -69,6 +70,20 @@ def plan_path(
     path = GroupPlanner(world, WHOLE_BODY, rng).plan(start, target, MOVE)
     log.debug("move: %s", f"{len(path)} waypoints" if path is not None else "no path")
     return densify(path, WAYPOINT_SPACING) if path is not None else None
+
+
+def open_and_move(
+    world: CollisionWorld, start: np.ndarray, opening: float, goal: np.ndarray, rng: np.random.Generator
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """Open the hand to finger joint `opening` where the robot stands, then move to `goal` with it open:
+    the two paths, or None. Both start where earlier actions left the robot, so a failure is counted in
+    `world.log.failed_moves` (SAMPLE-PLAN then backtracks through those actions)."""
+    unfold = straight_path(world, start, with_fingers(world.joint_names, start, opening))[0]
+    move = plan_path(world, unfold[-1], goal, rng) if unfold is not None else None
+    if unfold is None or move is None:
+        world.log.failed_moves += 1
+        return None
+    return unfold, move
 
 
 def sweep_weights(world: CollisionWorld) -> tuple[float, ...]:

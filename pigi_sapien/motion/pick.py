@@ -13,7 +13,7 @@ from pigi_sapien.motion.context import Context, Held
 from pigi_sapien.motion.fingers import closing_width, finger_joint, hull_surface, open_for, with_fingers
 from pigi_sapien.motion.grasps import fits, offset, side_grasps, top_grasps
 from pigi_sapien.motion.kinematics import IKResult, solve_ik
-from pigi_sapien.motion.paths import plan_path, straight_path
+from pigi_sapien.motion.paths import open_and_move, straight_path
 from pigi_sapien.motion.results import Binding, Failure, Segment
 from pigi_sapien.motion.samplers import approach_yaw, free_seed, shut_failure
 from pigi_sapien.world.builder import BuiltScene
@@ -225,11 +225,11 @@ def bind_pick(
             continue
         opening = finger_joint(ctx.world.joint_names, plan.base_q)
         # Open the hand where the robot stands, then move with it open (the move keeps the fingers as they are).
-        unfold, hits = straight_path(ctx.world, ctx.q, with_fingers(ctx.world.joint_names, ctx.q, opening))
-        move = plan_path(ctx.world, unfold[-1], plan.base_q, ctx.rng) if unfold is not None else None
-        if unfold is None or move is None:
+        moved = open_and_move(ctx.world, ctx.q, opening, plan.base_q, ctx.rng)
+        if moved is None:
             causes["no motion plan"] = causes.get("no motion plan", 0) + 1
             continue
+        unfold, move = moved
         approach, hits = straight_path(ctx.world, plan.base_q, plan.grasp_q)
         if approach is None:
             causes[f"collision with {hits[0].obstacle}"] = causes.get(f"collision with {hits[0].obstacle}", 0) + 1

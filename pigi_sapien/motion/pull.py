@@ -24,7 +24,7 @@ from pigi_sapien.motion.door_arc import (
 from pigi_sapien.motion.fingers import with_fingers
 from pigi_sapien.motion.grasps import offset
 from pigi_sapien.motion.kinematics import IKResult, solve_ik
-from pigi_sapien.motion.paths import plan_path, straight_path
+from pigi_sapien.motion.paths import open_and_move, straight_path
 from pigi_sapien.motion.push import PREGRASP, RELEASE, Push, push_further
 from pigi_sapien.motion.results import Binding, Failure, Segment
 from pigi_sapien.motion.samplers import free_seed
@@ -133,20 +133,15 @@ def bind_pull(ctx: Context, fridge: str, door_name: str, samples: int = 10) -> B
         retreat = straight_path(ctx.world, opened, away.q)[0] if away.q is not None and release is not None else None
         set_door(ctx, door, start)
         closed_door = ctx.snapshot()
-        unfold = straight_path(ctx.world, ctx.q, with_fingers(names, ctx.q, fitted.opening))[0]
-        move = plan_path(ctx.world, unfold[-1], pre.q, ctx.rng) if unfold is not None else None
         approach = straight_path(ctx.world, pre.q, at.q)[0]
-        if (
-            close is None
-            or release is None
-            or away.q is None
-            or retreat is None
-            or unfold is None
-            or move is None
-            or approach is None
-        ):
+        if close is None or release is None or away.q is None or retreat is None or approach is None:
             causes["no motion plan"] = causes.get("no motion plan", 0) + 1
             continue
+        moved = open_and_move(ctx.world, ctx.q, fitted.opening, pre.q, ctx.rng)
+        if moved is None:
+            causes["no motion plan"] = causes.get("no motion plan", 0) + 1
+            continue
+        unfold, move = moved
         if not _stays_open(ctx, door, goal, away.q):
             set_door(ctx, door, start)
             causes["door does not stay open"] = causes.get("door does not stay open", 0) + 1

@@ -4,6 +4,14 @@ Backtracking is conflict-directed: a failure that no robot configuration could a
 objects that caused it (`Failure.blockers`, e.g. a closed door), and the search jumps back to the last
 action that changed one of them, or gives up when none did.
 
+When an action's retries have all failed otherwise, the same jump is made on its conflict set: the
+objects the action involves (its food, every part of its fridge) and every object any of its checks met
+(`CollisionWorld.log`). Its samples depend on nothing else, since base, grasp and IK seeds are drawn
+afresh whatever the robot did before (`samplers.seed_at_base`), except the move from where the robot
+stands and a table approach, which faces the food from there: a failure where a move found no path,
+or on a table, backtracks chronologically. Rebinding an action that changed none of those objects would
+only draw again from the same distribution on the same scene.
+
 Each manipulation is bound together with the move before it (the move's target configuration is where
 the manipulation starts). On failure the deepest action reached is reported with its most common
 cause, e.g. `pick(tomato1, fridge1:space1): collision with fridge1:door1`.
@@ -18,7 +26,7 @@ import sapien
 
 from pigi_sapien.domain.problem import Problem
 from pigi_sapien.domain.terms import Action, Skeleton, is_free
-from pigi_sapien.motion.collision_world import OutOfTime
+from pigi_sapien.motion.collision_world import CheckLog, OutOfTime
 from pigi_sapien.motion.context import Context
 from pigi_sapien.motion.pick import bind_pick
 from pigi_sapien.motion.place import bind_place, placeable
@@ -88,6 +96,24 @@ def _bind(ctx: Context, problem: Problem, action: Action, after: Action | None =
     return Failure(f"unknown action {action.name}")
 
 
+def _involved(ctx: Context, action: Action) -> set[str]:
+    """Scene objects an action's outcome depends on, besides those its checks meet: its own objects
+    and, for a fridge, every part of that fridge (a door's angle shapes how its compartments are reached)."""
+    out = set()
+    for name in action.objects:
+        out.add(name)
+        if ":" in name:
+            fridge = name.split(":")[0]
+            out |= {n for n in ctx.built.segments if n == fridge or n.startswith(f"{fridge}:")}
+    return out
+
+
+def _history_free(action: Action, log: CheckLog) -> bool:
+    """Whether a failed binding's samples did not depend on where earlier actions left the robot."""
+    on_table = action.name in ("pick", "place") and ":" not in action.objects[1]
+    return not log.failed_moves and not on_table
+
+
 def sample_plan(
     ctx: Context, problem: Problem, skeleton: Skeleton, budget: Budget = Budget(), deadline: float | None = None
 ) -> BoundPlan | RefineFailure:
@@ -118,11 +144,14 @@ def sample_plan(
         if k == len(manipulations):
             return None
         index = manipulations[k]
+        action = skeleton.actions[index]
+        conflicts: set[str] | None = set()  # None once a retry bound, or failed depending on the past
         for _ in range(budget.retries):
             check_budget()
             before = ctx.snapshot()
             after = skeleton.actions[manipulations[k + 1]] if k + 1 < len(manipulations) else None
-            result = _bind(ctx, problem, skeleton.actions[index], after)
+            ctx.world.log = CheckLog()
+            result = _bind(ctx, problem, action, after)
             if isinstance(result, Failure):
                 if index >= deepest[0]:
                     deepest = (index, result)
@@ -131,7 +160,11 @@ def sample_plan(
                     # Conflict-directed backjumping: retrying here, or rebinding actions that left the
                     # blockers as they were, samples from the same blocked set.
                     return culprit(result.blockers)
+                if conflicts is not None:
+                    log = ctx.world.log
+                    conflicts = conflicts | log.touched | _involved(ctx, action) if _history_free(action, log) else None
                 continue
+            conflicts = None
             bindings.append(result)
             bound_count += 1
             target = search(k + 1)
@@ -141,6 +174,8 @@ def sample_plan(
             ctx.restore(before)
             if target < k:
                 return target
+        if conflicts is not None and budget.backjump:
+            return culprit(frozenset(conflicts))  # every retry failed on the same scene (module notes)
         return k - 1
 
     ctx.world.deadline = stop_at

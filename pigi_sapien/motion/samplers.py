@@ -7,8 +7,9 @@ import numpy as np
 
 from pigi_sapien.motion.collision_world import Collision, CollisionWorld
 from pigi_sapien.motion.fingers import PALM_HALF
-from pigi_sapien.motion.kinematics import IKResult
+from pigi_sapien.motion.kinematics import ARM_SEEDS, IKResult
 from pigi_sapien.motion.results import Failure
+from pigi_sapien.robot.fetch import ARM_JOINTS
 from pigi_sapien.world.builder import BuiltScene
 from pigi_sapien.world.crops import entity_points
 from pigi_sapien.world.sampler import object_geometry
@@ -80,6 +81,7 @@ class BaseSample:
 
 
 BASE_AND_TORSO = ("root_x_axis_joint", "root_y_axis_joint", "root_z_rotation_joint", "torso_lift_joint")
+SEED_ARM = ARM_SEEDS[1]  # the arm half raised and bent, forward: IK's first start for every sampled base
 SHOULDER_HEIGHT = 0.726  # shoulder_pan_link above the base at torso 0
 TORSO_RANGE = (0.0, 0.386)
 
@@ -103,9 +105,14 @@ def sample_base(
 
 
 def seed_at_base(joint_names: list[str], q: np.ndarray, base: BaseSample) -> np.ndarray:
-    """The configuration `q` with the base and torso of a sample (mplib order)."""
+    """The configuration `q` with the base and torso of a sample and the arm at `SEED_ARM` (mplib order).
+
+    The arm does not come from `q`: where an earlier action left the arm then changes no sample, so a
+    binder's failure depends on the scene and the draws alone (`refine.py`'s conflict sets)."""
     seed = q.copy()
     for joint, value in zip(BASE_AND_TORSO, (base.x, base.y, base.yaw, base.torso), strict=True):
+        seed[joint_names.index(joint)] = value
+    for joint, value in zip(ARM_JOINTS, SEED_ARM, strict=True):
         seed[joint_names.index(joint)] = value
     return seed
 

@@ -9,7 +9,7 @@ import pytest
 import sapien
 
 from pigi_sapien.config.task import load_task
-from pigi_sapien.motion.collision_world import CollisionWorld
+from pigi_sapien.motion.collision_world import CheckLog, CollisionWorld
 from pigi_sapien.motion.samplers import object_box
 from pigi_sapien.paths import shared_partnet_dir
 from pigi_sapien.robot.fetch import BODY_LINKS, HAND_LINKS
@@ -90,3 +90,12 @@ def test_held_food_is_checked_at_the_gripper(world: CollisionWorld) -> None:
         assert not [c for c in world.hand_collisions(inside, held=False) if c.robot_link.startswith("held:")]
     finally:
         world.detach()
+
+
+def test_the_log_gathers_every_object_a_check_met(world: CollisionWorld) -> None:
+    world.log = CheckLog()
+    met: set[str] = set()
+    for q in _configurations(world, 100, seed=2):
+        met |= {c.obstacle for c in world.collisions(q) if c.obstacle != "self"}
+        met |= set(world.body_collisions(q))
+    assert met and world.log.touched == met and not world.log.failed_moves

@@ -160,3 +160,33 @@ def test_a_deadline_stops_refinement_inside_a_binder_and_restores_the_scene() ->
     assert np.allclose(ctx.q, before.q) and ctx.held is None
     bound = sample_plan(ctx, problem, with_door, Budget(seconds=60))  # the same skeleton still binds after it
     assert isinstance(bound, BoundPlan)
+
+
+def test_a_pick_failing_on_its_own_scene_jumps_back_past_a_pull_that_cannot_help() -> None:
+    """A robot-dependent failure (no blockers) whose checks never met the other fridge: rebinding that
+    fridge's pull would only draw again on the same scene, so the conflict set ends the skeleton."""
+    realised = _realise("two_fridge_pick", 0, closed=True)
+    problem = problem_from_spec(realised.spec)
+    food = realised.spec.goal.object
+    fridge = (realised.spec.object(food).support or "").split(":")[0]
+    other = next(o.name for o in realised.spec.objects if o.kind == "fridge" and o.name != fridge)
+    skeleton = next(
+        s
+        for s in ForbidSearch(problem).next_batch(40)
+        if [a.name for a in s.actions] == ["move", "pull_open", "move", "pick"]
+        and s.actions[1].objects[0].startswith(f"{other}:")
+    )
+    ctx = Context.create(realised.built, 0)
+    art = realised.built.articulations[fridge]
+    ctx.set_articulation(fridge, np.array([j.limit[0][1] for j in art.active_joints]))  # every door wide open
+    # The food out of any reach, two metres above its fridge: the open hand meets nothing, IK fails.
+    body = realised.built.actors[food].find_component_by_type(sapien.physx.PhysxRigidDynamicComponent)
+    body.set_kinematic(True)
+    above = np.asarray(realised.built.actors[food].pose.p) + np.array([0.0, 0.0, 2.0])
+    ctx.set_actor_pose(food, sapien.Pose(list(above)))
+    ctx.world.sync()
+    jumped = sample_plan(ctx, problem, skeleton, Budget(seconds=60))
+    assert isinstance(jumped, RefineFailure) and jumped.action_index == 3, jumped
+    assert jumped.bindings == 1  # the pull of the other fridge was bound once, never rebound
+    plain = sample_plan(ctx, problem, skeleton, Budget(seconds=60, backjump=False))
+    assert isinstance(plain, RefineFailure) and plain.bindings == 2
