@@ -8,6 +8,8 @@ import sapien
 
 from pigi_sapien.config.task import load_task
 from pigi_sapien.domain.extract import problem_from_spec
+from pigi_sapien.domain.problem import Problem
+from pigi_sapien.domain.terms import Skeleton
 from pigi_sapien.motion.context import Context
 from pigi_sapien.motion.door_arc import HANDLE_TOLERANCE, DoorFrame
 from pigi_sapien.motion.pick import bind_pick
@@ -108,7 +110,9 @@ def test_a_door_swinging_into_food_is_detected() -> None:
     assert isinstance(result, Failure) and food in result.counts, result
 
 
-def test_a_blocked_pick_jumps_back_past_a_pull_that_cannot_help() -> None:
+def _pull_the_other_fridge_then_pick() -> tuple[Realised, Problem, str, str, Skeleton]:
+    """two_fridge_pick with every door closed, and its skeleton that opens a door of the fridge the food
+    is not in, then picks the food: (scene, problem, food, the food's fridge, skeleton)."""
     realised = _realise("two_fridge_pick", 0, closed=True)
     problem = problem_from_spec(realised.spec)
     food = realised.spec.goal.object
@@ -120,6 +124,11 @@ def test_a_blocked_pick_jumps_back_past_a_pull_that_cannot_help() -> None:
         if [a.name for a in s.actions] == ["move", "pull_open", "move", "pick"]
         and s.actions[1].objects[0].startswith(f"{other}:")
     )
+    return realised, problem, food, fridge, skeleton
+
+
+def test_a_blocked_pick_jumps_back_past_a_pull_that_cannot_help() -> None:
+    realised, problem, _, fridge, skeleton = _pull_the_other_fridge_then_pick()
     ctx = Context.create(realised.built, 0)
     jumped = sample_plan(ctx, problem, skeleton, Budget(seconds=60))
     assert isinstance(jumped, RefineFailure) and jumped.reason.startswith(f"collision with {fridge}:door"), jumped
@@ -165,17 +174,7 @@ def test_a_deadline_stops_refinement_inside_a_binder_and_restores_the_scene() ->
 def test_a_pick_failing_on_its_own_scene_jumps_back_past_a_pull_that_cannot_help() -> None:
     """A robot-dependent failure (no blockers) whose checks never met the other fridge: rebinding that
     fridge's pull would only draw again on the same scene, so the conflict set ends the skeleton."""
-    realised = _realise("two_fridge_pick", 0, closed=True)
-    problem = problem_from_spec(realised.spec)
-    food = realised.spec.goal.object
-    fridge = (realised.spec.object(food).support or "").split(":")[0]
-    other = next(o.name for o in realised.spec.objects if o.kind == "fridge" and o.name != fridge)
-    skeleton = next(
-        s
-        for s in ForbidSearch(problem).next_batch(40)
-        if [a.name for a in s.actions] == ["move", "pull_open", "move", "pick"]
-        and s.actions[1].objects[0].startswith(f"{other}:")
-    )
+    realised, problem, food, fridge, skeleton = _pull_the_other_fridge_then_pick()
     ctx = Context.create(realised.built, 0)
     art = realised.built.articulations[fridge]
     ctx.set_articulation(fridge, np.array([j.limit[0][1] for j in art.active_joints]))  # every door wide open
