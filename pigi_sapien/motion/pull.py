@@ -25,7 +25,7 @@ from pigi_sapien.motion.fingers import with_fingers
 from pigi_sapien.motion.grasps import offset
 from pigi_sapien.motion.kinematics import IKResult, solve_ik
 from pigi_sapien.motion.paths import open_and_move, straight_path
-from pigi_sapien.motion.push import PREGRASP, RELEASE, Push, push_further
+from pigi_sapien.motion.push import PREGRASP, PUSH_TO, RELEASE, Push, calls_for_push, push_further
 from pigi_sapien.motion.results import Binding, Failure, Segment
 from pigi_sapien.motion.samplers import free_seed
 from pigi_sapien.world.builder import TIMESTEP
@@ -33,6 +33,10 @@ from pigi_sapien.world.builder import TIMESTEP
 HOLD_TOLERANCE = 0.03  # radians a released door may drift
 MAX_SWING = 1.6  # radians one pull turns a door, base fixed
 OPENING = (0.7, 1.0)  # fraction of the available swing a pull opens: wide, a half-open door still blocks the arm
+# Radians from shut past which a door is not opened further: a pull and a push leave doors at most about
+# there (push.PUSH_TO). Pulling one already open wider means standing behind its leaf, whose handle now
+# faces the back of the fridge: searched for in vain (a 37 s false positive on two_fridge_in_real seed 8).
+WIDE_OPEN = PUSH_TO[0]
 
 
 def _sweep_blockers(ctx: Context, door: DoorFrame, start: float, goal: float) -> list[str]:
@@ -57,15 +61,41 @@ def _stays_open(ctx: Context, door: DoorFrame, angle: float, q: np.ndarray) -> b
     return abs(float(ctx.built.articulations[door.fridge].get_qpos()[door.index]) - angle) <= HOLD_TOLERANCE
 
 
+def _push_on(ctx: Context, door: DoorFrame, start: float, fingers: float) -> Binding | None:
+    """A door already open so far that it stands in the robot's way, pushed on from its inner face
+    without a pull first (pulled from there, a wide door's leaf meets the arm reaching round to its
+    handle); None where that fails. The hand opens to finger joint `fingers` where the robot stands."""
+    names = ctx.world.joint_names
+    before = ctx.snapshot()
+    unfold = straight_path(ctx.world, ctx.q, with_fingers(names, ctx.q, fingers))[0]
+    pushed = None
+    if unfold is not None:
+        ctx.q = unfold[-1]
+        pushed = push_further(ctx, door, start, fingers)
+    if unfold is not None and isinstance(pushed, Push) and _stays_open(ctx, door, pushed.angle, pushed.q):
+        ctx.q = pushed.q
+        return Binding(
+            {"q": [float(v) for v in pushed.segments[0].path[-1]], "a": [pushed.angle]},
+            [Segment("open", unfold, state=before), *pushed.segments],
+            changed=frozenset({door.name}),
+        )
+    ctx.restore(before)
+    ctx.world.log.failed_moves += 1  # it starts where the robot stood: the past counts (refine.py)
+    return None
+
+
 def bind_pull(ctx: Context, fridge: str, door_name: str, samples: int = 10) -> Binding | Failure:
-    """Open a door by its handle. What the door's own swing hits, or a door already open to its limit,
-    fails at once with `Failure.blockers` set: no robot configuration changes that."""
+    """Open a door by its handle, or push it on where it already stands in the robot's way. What the
+    door's own swing hits, or a door already open to its limit, fails at once with `Failure.blockers`
+    set: no robot configuration changes that."""
     door = DoorFrame(ctx, fridge, door_name)
     art = ctx.built.articulations[fridge]
     start = float(art.get_qpos()[door.index])
     limit = door.door.open_limit
     if abs(limit - start) < 0.1:
         return Failure("door cannot open further", blockers=frozenset({door.name}))
+    if abs(start - door.door.closed) >= WIDE_OPEN:
+        return Failure("door already open wider than a pull leaves it", blockers=frozenset({door.name}))
     swing = math.copysign(min(abs(limit - start), MAX_SWING), limit - start)
     blocked = _sweep_blockers(ctx, door, start, start + OPENING[0] * swing)
     if blocked:
@@ -75,6 +105,11 @@ def bind_pull(ctx: Context, fridge: str, door_name: str, samples: int = 10) -> B
     fitted = handle_grasp(ctx, door, start)
     if isinstance(fitted, str):
         return Failure(fitted, blockers=frozenset({door.name}))  # the handle's shape: no robot pose helps
+    if calls_for_push(ctx, door, start):
+        ctx.samples += 1
+        pushed_on = _push_on(ctx, door, start, fitted.opening)
+        if pushed_on is not None:
+            return pushed_on
     names = ctx.world.joint_names
     failures: list[IKResult] = []
     causes: dict[str, int] = {}

@@ -126,17 +126,24 @@ class Push:
     q: np.ndarray  # the configuration the retreat ends at
 
 
+def calls_for_push(ctx: Context, door: DoorFrame, angle: float) -> bool:
+    """Whether `door` at `angle` stands in the robot's way and may swing on at least MIN_PUSH. Draws
+    nothing and leaves the fridge's joints exactly as they were."""
+    limit = door.door.open_limit
+    sign = math.copysign(1.0, limit - door.door.closed)
+    return sign * (limit - sign * LIMIT_MARGIN - angle) >= MIN_PUSH and _in_the_way(ctx, door, angle)
+
+
 def push_further(ctx: Context, door: DoorFrame, start: float, fingers: float) -> Push | IKResult | None:
-    """After a pull has left `door` at `start` with the hand released beside it (ctx.q): the motions that
-    push it on to a random angle in PUSH_TO (short of its limit) and back the hand off it; None where no
-    push is called for (the door does not stand in the robot's way, or cannot swing on much further); or
-    why the push failed. The hand stays open (finger joints at `fingers`) throughout. The scene is left with
-    the door at `start`."""
+    """With `door` at `start` and the robot at ctx.q, its hand open (finger joints at `fingers`): the
+    motions that push it on to a random angle in PUSH_TO (short of its limit) and back the hand off it;
+    None where no push is called for (`calls_for_push`); or why the push failed. The hand stays open
+    throughout. The scene is left with the door at `start`."""
+    if not calls_for_push(ctx, door, start):
+        return None  # touching nothing, drawing nothing: the samples that follow are as without a push
     limit = door.door.open_limit
     sign = math.copysign(1.0, limit - door.door.closed)
     furthest = limit - sign * LIMIT_MARGIN
-    if sign * (furthest - start) < MIN_PUSH or not _in_the_way(ctx, door, start):
-        return None  # touching nothing, drawing nothing: the samples that follow are as without a push
     set_door(ctx, door, start)
     goal = door.door.closed + sign * float(ctx.rng.uniform(*PUSH_TO))
     goal = furthest if sign * (goal - furthest) > 0 else goal

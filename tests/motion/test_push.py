@@ -15,7 +15,7 @@ from pigi_sapien.motion.fingers import finger_joint
 from pigi_sapien.motion.grasps import offset
 from pigi_sapien.motion.kinematics import pose_error
 from pigi_sapien.motion.pull import HOLD_TOLERANCE, bind_pull
-from pigi_sapien.motion.push import blocked_share
+from pigi_sapien.motion.push import blocked_share, calls_for_push
 from pigi_sapien.motion.results import Binding
 from pigi_sapien.paths import TASKS_DIR
 from pigi_sapien.robot.fetch import HOLDING_LINKS
@@ -24,6 +24,7 @@ from pigi_sapien.world.sampler import object_geometry
 from tests.motion.test_real_fridges import closed_scene
 
 PRESSING = 0.005  # metres
+PUSHED_ON = ["open", "move", "approach", "push", "retreat"]  # a push alone: the hand opens, the robot walks round
 
 
 def full_size_fridges(shared: Path) -> list[str]:
@@ -99,3 +100,30 @@ def _check_push(ctx: Context, door: DoorFrame, binding: Binding, sign: float) ->
         deeper = world.hand_collisions(offset(hand, -PRESSING), held=False, fingers=fingers)
         assert any(c.obstacle == door.name for c in deeper), f"the hand is off the leaf at {angle:.2f} rad"
     set_door(ctx, door, final)
+
+
+def test_a_door_left_in_the_way_is_pushed_on_without_a_pull(shared_partnet: Path, tmp_path: Path) -> None:
+    """A wide door that already stands open in the robot's way is pushed on from its inner face: pulled
+    from there, its leaf meets the arm reaching round to the handle."""
+    keys = full_size_fridges(shared_partnet)
+    if not keys:
+        pytest.skip(f"no full-size real fridge under {shared_partnet}")
+    for key in keys:
+        realised = closed_scene(key, shared_partnet, tmp_path, 0)
+        ctx = Context.create(realised.built, 0)
+        door = _wide_door(realised, ctx)
+        sign = float(np.sign(door.door.open_limit - door.door.closed))
+        ajar = door.door.closed + sign * 1.0
+        assert calls_for_push(ctx, door, ajar), f"{key}: {door.name} at 1 rad is not in the way"
+        set_door(ctx, door, ajar)
+        start = ctx.snapshot()
+        pushed: Binding | None = None
+        for seed in range(6):
+            ctx.restore(start)
+            ctx.rng = np.random.default_rng(seed)
+            result = bind_pull(ctx, "fridge1", door.door.name)
+            if isinstance(result, Binding) and [s.kind for s in result.segments] == PUSHED_ON:
+                pushed = result
+                break
+        assert pushed is not None, f"{key}: {door.name} at 1 rad was not pushed on, unpulled, in 6 tries"
+        _check_push(ctx, door, pushed, sign)

@@ -11,10 +11,10 @@ from pigi_sapien.domain.extract import problem_from_spec
 from pigi_sapien.domain.problem import Problem
 from pigi_sapien.domain.terms import Skeleton
 from pigi_sapien.motion.context import Context
-from pigi_sapien.motion.door_arc import HANDLE_TOLERANCE, DoorFrame
+from pigi_sapien.motion.door_arc import HANDLE_TOLERANCE, DoorFrame, set_door
 from pigi_sapien.motion.pick import bind_pick
 from pigi_sapien.motion.place import bind_place
-from pigi_sapien.motion.pull import bind_pull
+from pigi_sapien.motion.pull import WIDE_OPEN, bind_pull
 from pigi_sapien.motion.refine import BoundPlan, Budget, RefineFailure, sample_plan
 from pigi_sapien.motion.results import Binding, Failure
 from pigi_sapien.motion.solution import time_plan
@@ -125,6 +125,21 @@ def _pull_the_other_fridge_then_pick() -> tuple[Realised, Problem, str, str, Ske
         and s.actions[1].objects[0].startswith(f"{other}:")
     )
     return realised, problem, food, fridge, skeleton
+
+
+def test_a_door_open_wider_than_a_pull_leaves_it_is_not_pulled_and_draws_nothing(shared_partnet: Path) -> None:
+    realised = _realise("two_fridge_in_real", 8)  # fridge2: Fridge/11846, doors opening to 3.14 rad
+    ctx = Context.create(realised.built, 0)
+    door = DoorFrame(ctx, "fridge2", "door1")
+    sign = float(np.sign(door.door.open_limit - door.door.closed))
+    for angle, refused in ((WIDE_OPEN - 0.05, False), (WIDE_OPEN + 0.05, True)):
+        set_door(ctx, door, door.door.closed + sign * angle)
+        samples = ctx.samples
+        result = bind_pull(ctx, "fridge2", "door1")
+        wide = isinstance(result, Failure) and result.reason == "door already open wider than a pull leaves it"
+        assert wide == refused, result
+        if isinstance(result, Failure) and refused:
+            assert result.blockers == frozenset({door.name}) and ctx.samples == samples
 
 
 def test_a_blocked_pick_jumps_back_past_a_pull_that_cannot_help() -> None:
