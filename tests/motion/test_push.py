@@ -1,6 +1,7 @@
 """Pushing a pulled door further open (`motion/push.py`): a full-size fridge's wide door, pulled about square
 to the front, fences off the floor in front of it; it is pushed on, with the fingertips on its inner face."""
 
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import numpy as np
@@ -49,29 +50,39 @@ def test_generated_doors_on_tables_are_not_in_the_way() -> None:
             assert blocked_share(ctx, frame, door.closed + angle * np.sign(door.open_limit)) == 0.0
 
 
-def test_a_full_size_door_is_pushed_out_of_the_way(shared_partnet: Path, tmp_path: Path) -> None:
-    keys = full_size_fridges(shared_partnet)
+def _wide_doors(shared: Path, tmp_path: Path) -> Iterator[tuple[str, Context, DoorFrame, float]]:
+    """For each full-size shared fridge, alone with its doors shut: (model, context, its wide door, the
+    sign of the door's opening direction)."""
+    keys = full_size_fridges(shared)
     if not keys:
-        pytest.skip(f"no full-size real fridge under {shared_partnet}")
+        pytest.skip(f"no full-size real fridge under {shared}")
     for key in keys:
-        realised = closed_scene(key, shared_partnet, tmp_path, 0)
+        realised = closed_scene(key, shared, tmp_path, 0)
         ctx = Context.create(realised.built, 0)
         door = _wide_door(realised, ctx)
+        yield key, ctx, door, float(np.sign(door.door.open_limit - door.door.closed))
+
+
+def _first_pull(ctx: Context, door: DoorFrame, wanted: Callable[[Binding], bool]) -> Binding | None:
+    """The first of 6 seeded `bind_pull`s from the current scene that gives a binding `wanted` accepts."""
+    start = ctx.snapshot()
+    for seed in range(6):
+        ctx.restore(start)
+        ctx.rng = np.random.default_rng(seed)
+        result = bind_pull(ctx, "fridge1", door.door.name)
+        if isinstance(result, Binding) and wanted(result):
+            return result
+    return None
+
+
+def test_a_full_size_door_is_pushed_out_of_the_way(shared_partnet: Path, tmp_path: Path) -> None:
+    for key, ctx, door, sign in _wide_doors(shared_partnet, tmp_path):
         shut = door.door.closed
-        sign = float(np.sign(door.door.open_limit - shut))
         square, pushed_on = (blocked_share(ctx, door, shut + sign * a) for a in (1.3, 2.3))
         assert square >= 0.5, f"{key}: the door about square to the front leaves room at {1 - square:.0%} of bases"
         assert pushed_on < square / 2, f"{key}: pushed on, the door still fences off {pushed_on:.0%} of bases"
         set_door(ctx, door, shut)
-        start = ctx.snapshot()
-        pushed: Binding | None = None
-        for seed in range(6):
-            ctx.restore(start)
-            ctx.rng = np.random.default_rng(seed)
-            result = bind_pull(ctx, "fridge1", door.door.name)
-            if isinstance(result, Binding) and result.segments[-2].kind == "push":
-                pushed = result
-                break
+        pushed = _first_pull(ctx, door, lambda b: b.segments[-2].kind == "push")
         assert pushed is not None, f"{key}: no pull of {door.name} was pushed on in 6 tries"
         _check_push(ctx, door, pushed, sign)
 
@@ -105,25 +116,10 @@ def _check_push(ctx: Context, door: DoorFrame, binding: Binding, sign: float) ->
 def test_a_door_left_in_the_way_is_pushed_on_without_a_pull(shared_partnet: Path, tmp_path: Path) -> None:
     """A wide door that already stands open in the robot's way is pushed on from its inner face: pulled
     from there, its leaf meets the arm reaching round to the handle."""
-    keys = full_size_fridges(shared_partnet)
-    if not keys:
-        pytest.skip(f"no full-size real fridge under {shared_partnet}")
-    for key in keys:
-        realised = closed_scene(key, shared_partnet, tmp_path, 0)
-        ctx = Context.create(realised.built, 0)
-        door = _wide_door(realised, ctx)
-        sign = float(np.sign(door.door.open_limit - door.door.closed))
+    for key, ctx, door, sign in _wide_doors(shared_partnet, tmp_path):
         ajar = door.door.closed + sign * 1.0
         assert calls_for_push(ctx, door, ajar), f"{key}: {door.name} at 1 rad is not in the way"
         set_door(ctx, door, ajar)
-        start = ctx.snapshot()
-        pushed: Binding | None = None
-        for seed in range(6):
-            ctx.restore(start)
-            ctx.rng = np.random.default_rng(seed)
-            result = bind_pull(ctx, "fridge1", door.door.name)
-            if isinstance(result, Binding) and [s.kind for s in result.segments] == PUSHED_ON:
-                pushed = result
-                break
+        pushed = _first_pull(ctx, door, lambda b: [s.kind for s in b.segments] == PUSHED_ON)
         assert pushed is not None, f"{key}: {door.name} at 1 rad was not pushed on, unpulled, in 6 tries"
         _check_push(ctx, door, pushed, sign)
