@@ -2,7 +2,8 @@
 
 For every problem: BATCH-SORTED-TAMP with the Baseline scorer and a timeout; every refined skeleton's
 time is logged with its outcome. Prints, per task: problems solved within the timeout, median planning
-time, and median per-skeleton refinement time for feasible and for infeasible skeletons.
+time, median per-skeleton refinement time for feasible and for infeasible skeletons, and how many
+skeletons the per-skeleton time cap (a safety net) stopped rather than the sample budget.
 
 For tasks on real fridges (`tasks/*_real.yaml`) it also prints the median against the same task on the
 generated fridges and a table per real fridge model.
@@ -94,7 +95,10 @@ def main() -> None:
                 f"{len(row['attempts'])} refined",
                 flush=True,
             )
-    print(f"\n{'task':22s} {'solved':>8s} {'median plan s':>14s} {'feasible skel s':>16s} {'infeasible skel s':>18s}")
+    print(
+        f"\n{'task':22s} {'solved':>8s} {'median plan s':>14s} {'feasible skel s':>16s} {'infeasible skel s':>18s}"
+        f" {'time-capped':>11s}"
+    )
     for task in args.tasks:
         rows = [r for (t, _), r in done.items() if t == task and r["seed"] < args.problems]
         if not rows:
@@ -102,6 +106,8 @@ def main() -> None:
         solved = [r for r in rows if r["status"] == "solved"]
         feasible = [a["seconds"] for r in rows for a in r["attempts"] if a["feasible"]]
         infeasible = [a["seconds"] for r in rows for a in r["attempts"] if not a["feasible"]]
+        # Skeletons the per-skeleton seconds (a safety net) stopped rather than the sample budget.
+        capped = sum("time cap of" in a["reason"] for r in rows for a in r["attempts"])
 
         def med(values: list[float]) -> str:
             return f"{statistics.median(values):.2f} (n={len(values)})" if values else "-"
@@ -109,7 +115,7 @@ def main() -> None:
         plan_times = [r["planning_seconds"] for r in solved]
         print(
             f"{task:22s} {len(solved):3d}/{len(rows):<4d} {med(plan_times):>14s} {med(feasible):>16s} "
-            f"{med(infeasible):>18s}"
+            f"{med(infeasible):>18s} {capped:11d}"
         )
     real_fridge_summary(args.tasks, done, args.problems)
 

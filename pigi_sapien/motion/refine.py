@@ -38,7 +38,7 @@ log = logging.getLogger(__name__)
 
 @dataclass(frozen=True)
 class Budget:
-    seconds: float = 60.0  # per skeleton
+    seconds: float = 60.0  # per skeleton: a safety net (the samples decide), reported apart when hit
     samples: int = 200  # binder samples per skeleton
     retries: int = 2  # alternative bindings of an action before backtracking further
     # Conflict-directed backjumping on `Failure.blockers`; off, backtracking is purely chronological (every
@@ -72,7 +72,7 @@ NOTHING_BOUND = "nothing to bind"
 
 
 class _OutOfBudget(Exception):
-    pass
+    """The skeleton's sample budget is spent."""
 
 
 def _bind(ctx: Context, problem: Problem, action: Action, after: Action | None = None) -> Binding | Failure:
@@ -131,7 +131,9 @@ def sample_plan(
     bound_count = 0
 
     def check_budget() -> None:
-        if time.perf_counter() > stop_at or ctx.samples - first_samples > budget.samples:
+        if time.perf_counter() > stop_at:
+            raise OutOfTime
+        if ctx.samples - first_samples > budget.samples:
             raise _OutOfBudget
 
     def culprit(blockers: frozenset[str]) -> int:
@@ -181,10 +183,17 @@ def sample_plan(
     ctx.world.deadline = stop_at
     try:
         found = search(0) is None
-    except (_OutOfBudget, OutOfTime):
+    except (_OutOfBudget, OutOfTime) as stop:
         found = False
         timed_out = deadline is not None and time.perf_counter() >= deadline and deadline < start + budget.seconds
-        why = "stopped at the planning timeout" if timed_out else "budget exhausted"
+        # The sample budget decides; the per-skeleton seconds are a safety net, reported apart when hit.
+        why = (
+            "stopped at the planning timeout"
+            if timed_out
+            else "budget exhausted"
+            if isinstance(stop, _OutOfBudget)
+            else f"time cap of {budget.seconds:g} s reached"
+        )
         started = deepest[1].reason != NOTHING_BOUND
         reason = f"{why} ({deepest[1].reason})" if started else why
         deepest = (deepest[0], Failure(reason, deepest[1].counts))

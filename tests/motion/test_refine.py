@@ -204,3 +204,14 @@ def test_a_pick_failing_on_its_own_scene_jumps_back_past_a_pull_that_cannot_help
     assert jumped.bindings == 1  # the pull of the other fridge was bound once, never rebound
     plain = sample_plan(ctx, problem, skeleton, Budget(seconds=60, backjump=False))
     assert isinstance(plain, RefineFailure) and plain.bindings == 2
+
+
+def test_the_time_cap_is_reported_apart_from_the_sample_budget() -> None:
+    realised = _realise("one_fridge_table_pick", 2)
+    problem = problem_from_spec(realised.spec)
+    ctx = Context.create(realised.built, 0)
+    with_door = ForbidSearch(problem).next_batch(2)[1]
+    capped = sample_plan(ctx, problem, with_door, Budget(seconds=0.05))
+    assert isinstance(capped, RefineFailure) and capped.reason.startswith("time cap of 0.05 s reached"), capped
+    spent = sample_plan(ctx, problem, with_door, Budget(seconds=60, samples=0))
+    assert isinstance(spent, RefineFailure) and spent.reason.startswith("budget exhausted"), spent
