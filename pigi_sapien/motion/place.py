@@ -236,6 +236,8 @@ def bind_place(
         if above_q is None or before_q is None:
             continue
         move = plan_path(ctx.world, ctx.q, before_q, ctx.rng)
+        if move is None:
+            ctx.world.log.failed_moves += 1  # from where the pick left the robot (refine.py's conflict sets)
         approach = straight_path(ctx.world, before_q, above_q)[0]
         lower = straight_path(ctx.world, above_q, at_q)[0]
         if move is None or approach is None or lower is None:
