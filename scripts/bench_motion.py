@@ -1,6 +1,6 @@
 """Benchmark the motion layer's building blocks on queries taken from real refinements.
 
-1. Collision checks: the sphere-culled checker against mplib's PlanningWorld.collide_full, on random
+1. Collision checks: the box-culled checker against mplib's PlanningWorld.collide_full, on random
    configurations in a kitchen (time per check, and how many answers differ: should be none).
 2. IK: mplib's CLIK defaults against the step and iteration cap the project uses, on the IK queries that
    refining the first skeletons of a few problems asked (solved count and time per query).
