@@ -133,7 +133,9 @@ class CheckLog:
     """What the checks met since the log was started: SAMPLE-PLAN's conflict set for a failed binding."""
 
     touched: set[str] = field(default_factory=set)  # scene objects any check found in contact
-    failed_moves: int = 0  # moves (`paths.plan_path`) that found no path
+    # Moves from where earlier actions left the robot that found no path, as binders count them
+    # (`paths.open_and_move`, a place's move, `pull._push_on`).
+    failed_moves: int = 0
 
 
 class OutOfTime(Exception):

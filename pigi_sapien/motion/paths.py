@@ -72,13 +72,18 @@ def plan_path(
     return densify(path, WAYPOINT_SPACING) if path is not None else None
 
 
+def open_hand(world: CollisionWorld, q: np.ndarray, opening: float) -> np.ndarray | None:
+    """The fingers opening to joint value `opening` at configuration q, checked; None where they hit something."""
+    return straight_path(world, q, with_fingers(world.joint_names, q, opening))[0]
+
+
 def open_and_move(
     world: CollisionWorld, start: np.ndarray, opening: float, goal: np.ndarray, rng: np.random.Generator
 ) -> tuple[np.ndarray, np.ndarray] | None:
     """Open the hand to finger joint `opening` where the robot stands, then move to `goal` with it open:
     the two paths, or None. Both start where earlier actions left the robot, so a failure is counted in
     `world.log.failed_moves` (SAMPLE-PLAN then backtracks through those actions)."""
-    unfold = straight_path(world, start, with_fingers(world.joint_names, start, opening))[0]
+    unfold = open_hand(world, start, opening)
     move = plan_path(world, unfold[-1], goal, rng) if unfold is not None else None
     if unfold is None or move is None:
         world.log.failed_moves += 1

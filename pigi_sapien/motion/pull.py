@@ -24,8 +24,8 @@ from pigi_sapien.motion.door_arc import (
 from pigi_sapien.motion.fingers import with_fingers
 from pigi_sapien.motion.grasps import offset
 from pigi_sapien.motion.kinematics import IKResult, solve_ik
-from pigi_sapien.motion.paths import open_and_move, straight_path
-from pigi_sapien.motion.push import PREGRASP, PUSH_TO, RELEASE, Push, calls_for_push, push_further
+from pigi_sapien.motion.paths import open_and_move, open_hand, straight_path
+from pigi_sapien.motion.push import PREGRASP, PUSH_TO, RELEASE, Push, calls_for_push, push_further, push_on
 from pigi_sapien.motion.results import Binding, Failure, Segment
 from pigi_sapien.motion.samplers import free_seed
 from pigi_sapien.world.builder import TIMESTEP
@@ -65,13 +65,12 @@ def _push_on(ctx: Context, door: DoorFrame, start: float, fingers: float) -> Bin
     """A door already open so far that it stands in the robot's way, pushed on from its inner face
     without a pull first (pulled from there, a wide door's leaf meets the arm reaching round to its
     handle); None where that fails. The hand opens to finger joint `fingers` where the robot stands."""
-    names = ctx.world.joint_names
     before = ctx.snapshot()
-    unfold = straight_path(ctx.world, ctx.q, with_fingers(names, ctx.q, fingers))[0]
-    pushed = None
+    unfold = open_hand(ctx.world, ctx.q, fingers)
+    pushed: Push | IKResult | None = None
     if unfold is not None:
         ctx.q = unfold[-1]
-        pushed = push_further(ctx, door, start, fingers)
+        pushed = push_on(ctx, door, start, fingers)  # bind_pull has found it called for
     if unfold is not None and isinstance(pushed, Push) and _stays_open(ctx, door, pushed.angle, pushed.q):
         ctx.q = pushed.q
         return Binding(

@@ -141,6 +141,11 @@ def push_further(ctx: Context, door: DoorFrame, start: float, fingers: float) ->
     throughout. The scene is left with the door at `start`."""
     if not calls_for_push(ctx, door, start):
         return None  # touching nothing, drawing nothing: the samples that follow are as without a push
+    return push_on(ctx, door, start, fingers)
+
+
+def push_on(ctx: Context, door: DoorFrame, start: float, fingers: float) -> Push | IKResult:
+    """`push_further` where the push is known to be called for (`calls_for_push`)."""
     limit = door.door.open_limit
     sign = math.copysign(1.0, limit - door.door.closed)
     furthest = limit - sign * LIMIT_MARGIN
