@@ -157,6 +157,9 @@ class CollisionWorld:
         # Geometry is built once per entity; syncing only moves it.
         self._pieces = {name: [_pieces(e) for e in entities] for name, entities in built.segments.items()}
         self._placed: dict[str, list[_Placed]] = {}
+        self._groups: dict[str, tuple[list[fcl.CollisionObject], np.ndarray, np.ndarray]] = {}  # per object
+        # Each entity's pieces as last placed, with the pose (p, q) they were placed at.
+        self._entity_cache: dict[tuple[str, int], tuple[tuple[float, ...], list[_Placed]]] = {}
         self.obstacles = Obstacles.empty()
         self.held: str | None = None
         self._held: list[tuple[_Piece, fcl.CollisionObject, np.ndarray]] = []  # piece, object, pose in gripper
@@ -186,18 +189,32 @@ class CollisionWorld:
             self._placed.pop(name, None)
             if name == self.held:
                 continue
-            self._placed[name] = [
-                _place(piece, entity.pose)
-                for entity, pieces in zip(self.built.segments[name], self._pieces[name], strict=True)
-                for piece in pieces
-            ]
-        items = [(name, placed) for name, pieces in self._placed.items() for placed in pieces]
+            placed = [self._place_entity(name, i, entity) for i, entity in enumerate(self.built.segments[name])]
+            self._placed[name] = [p for pieces in placed for p in pieces]
+            self._groups[name] = (
+                [p.object for p in self._placed[name]],
+                np.array([p.centre for p in self._placed[name]]).reshape(-1, 3),
+                np.array([p.half for p in self._placed[name]]).reshape(-1, 3),
+            )
+        groups = [(name, self._groups[name]) for name in self._placed]
         self.obstacles = Obstacles(
-            [p.object for _, p in items],
-            [name for name, _ in items],
-            np.array([p.centre for _, p in items]).reshape(-1, 3),
-            np.array([p.half for _, p in items]).reshape(-1, 3),
+            [o for _, (objects, _, _) in groups for o in objects],
+            [name for name, (objects, _, _) in groups for _ in objects],
+            np.concatenate([centres for _, (_, centres, _) in groups]) if groups else np.zeros((0, 3)),
+            np.concatenate([halves for _, (_, _, halves) in groups]) if groups else np.zeros((0, 3)),
         )
+
+    def _place_entity(self, name: str, index: int, entity: sapien.Entity) -> list[_Placed]:
+        """An entity's pieces at its pose, placed anew only when it moved: a door's swing re-syncs its
+        fridge, whose body (hundreds of pieces for a real fridge's hollow shell) stays where it was."""
+        pose = entity.pose
+        key = (*pose.p, *pose.q)
+        cached = self._entity_cache.get((name, index))
+        if cached is not None and cached[0] == key:
+            return cached[1]
+        placed = [_place(piece, pose) for piece in self._pieces[name][index]]
+        self._entity_cache[(name, index)] = (key, placed)
+        return placed
 
     def sync_object(self, name: str) -> None:
         """Re-sync an object and, for a fridge part, every segment of that fridge."""

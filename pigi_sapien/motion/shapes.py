@@ -46,7 +46,9 @@ def world_box(
 
 def overlap(centres: np.ndarray, halves: np.ndarray, centre: np.ndarray, half: np.ndarray) -> np.ndarray:
     """Which of the boxes (n, 3), (n, 3) meet the box (centre, half)."""
-    return np.all(np.abs(centres - centre) <= halves + half, axis=-1)
+    # ndarray methods, not np.all: the checks call this ~4 times each, where numpy's Python-level
+    # reduction wrappers cost more than the arithmetic.
+    return (np.abs(centres - centre) <= halves + half).all(axis=-1)
 
 
 def pose_vector(pose: sapien.Pose) -> np.ndarray:
@@ -69,7 +71,7 @@ class Obstacles:
 
     def near(self, centre: np.ndarray, half: np.ndarray) -> np.ndarray:
         """Indices of shapes whose boxes meet the given box."""
-        return np.flatnonzero(overlap(self.centres, self.halves, centre, half))
+        return overlap(self.centres, self.halves, centre, half).nonzero()[0]
 
 
 def world_boxes(
@@ -117,16 +119,15 @@ class RobotShapes:
         if not obstacles.objects or not len(links):
             return []
         # Obstacles near the robot as a whole first: most of a kitchen is far from the arm.
-        low = np.min(centres[links] - halves[links], axis=0)
-        high = np.max(centres[links] + halves[links], axis=0)
+        low = (centres[links] - halves[links]).min(axis=0)
+        high = (centres[links] + halves[links]).max(axis=0)
         near = obstacles.near((low + high) / 2, (high - low) / 2)
         if not len(near):
             return []
-        close = np.all(
+        close = (
             np.abs(centres[links, None, :] - obstacles.centres[None, near, :])
-            <= halves[links, None, :] + obstacles.halves[None, near, :],
-            axis=2,
-        )
+            <= halves[links, None, :] + obstacles.halves[None, near, :]
+        ).all(axis=2)
         return [
             (self.links[links[i]], obstacles.owners[near[k]])
             for i, k in zip(*np.nonzero(close), strict=True)

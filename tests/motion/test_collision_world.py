@@ -99,3 +99,35 @@ def test_the_log_gathers_every_object_a_check_met(world: CollisionWorld) -> None
         met |= {c.obstacle for c in world.collisions(q) if c.obstacle != "self"}
         met |= set(world.body_collisions(q))
     assert met and world.log.touched == met and not world.log.failed_moves
+
+
+def test_a_door_synced_after_it_swings_is_where_a_fresh_checker_puts_it(world: CollisionWorld) -> None:
+    """Syncing places again only entities that moved: the swung door's pieces follow it, the fridge's
+    body keeps its placed pieces, and checks agree with a checker built from scratch."""
+    fridge = world.built.articulations["fridge1"]
+    q0 = fridge.get_qpos().copy()
+    body = [o for o, owner in zip(world.obstacles.objects, world.obstacles.owners, strict=True) if owner == "fridge1"]
+    door = [i for i, owner in enumerate(world.obstacles.owners) if owner.startswith("fridge1:")]
+    shut = world.obstacles.centres[door].copy()
+    limits = fridge.get_qlimits()
+    swung = q0.copy()
+    swung[0] = (limits[0][0] + limits[0][1]) / 2
+    try:
+        fridge.set_qpos(swung)
+        world.sync_object("fridge1")
+        fresh = CollisionWorld(world.built)
+        for owner in set(fresh.obstacles.owners):
+            mine = [i for i, o in enumerate(world.obstacles.owners) if o == owner]
+            theirs = [i for i, o in enumerate(fresh.obstacles.owners) if o == owner]
+            np.testing.assert_allclose(world.obstacles.centres[mine], fresh.obstacles.centres[theirs])
+        after = [
+            o for o, owner in zip(world.obstacles.objects, world.obstacles.owners, strict=True) if owner == "fridge1"
+        ]
+        assert all(a is b for a, b in zip(after, body, strict=True))
+        door = [i for i, owner in enumerate(world.obstacles.owners) if owner.startswith("fridge1:")]
+        assert np.abs(world.obstacles.centres[door] - shut).max() > 0.05  # the door did swing
+        for q in _configurations(world, 100, seed=3):
+            assert _pairs(world.collisions(q)) == _pairs(fresh.collisions(q))
+    finally:
+        fridge.set_qpos(q0)
+        world.sync_object("fridge1")
