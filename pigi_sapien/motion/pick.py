@@ -224,12 +224,8 @@ def bind_pick(
             last = plan
             continue
         opening = finger_joint(ctx.world.joint_names, plan.base_q)
-        # Open the hand where the robot stands, then move with it open (the move keeps the fingers as they are).
-        moved = open_and_move(ctx.world, ctx.q, opening, plan.base_q, ctx.rng)
-        if moved is None:
-            causes["no motion plan"] = causes.get("no motion plan", 0) + 1
-            continue
-        unfold, move = moved
+        # What happens where the robot stands first, the move there last: the local checks are straight
+        # lines, the move a whole-body search, and it is only worth planning for a grasp that works.
         approach, hits = straight_path(ctx.world, plan.base_q, plan.grasp_q)
         if approach is None:
             causes[f"collision with {hits[0].obstacle}"] = causes.get(f"collision with {hits[0].obstacle}", 0) + 1
@@ -240,13 +236,20 @@ def bind_pick(
         if close is None:
             causes[f"collision with {hits[0].obstacle}"] = causes.get(f"collision with {hits[0].obstacle}", 0) + 1
             continue
-        free = ctx.snapshot()
         ctx.world.attach(food, plan.grasp_in_object)
         out = _lift_and_retreat(ctx, plan.grasp_world, holding_q, food)
+        ctx.world.detach()
         if out is None:
-            ctx.world.detach()
             causes["no lift or retreat"] = causes.get("no lift or retreat", 0) + 1
             continue
+        # Open the hand where the robot stands, then move with it open (the move keeps the fingers as they are).
+        moved = open_and_move(ctx.world, ctx.q, opening, plan.base_q, ctx.rng)
+        if moved is None:
+            causes["no motion plan"] = causes.get("no motion plan", 0) + 1
+            continue
+        unfold, move = moved
+        free = ctx.snapshot()
+        ctx.world.attach(food, plan.grasp_in_object)
         lift_path, retreat, back_q = out
         ctx.held = Held(food, plan.grasp_in_object)
         body = ctx.built.actors[food].find_component_by_type(sapien.physx.PhysxRigidDynamicComponent)

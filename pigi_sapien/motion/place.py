@@ -235,15 +235,13 @@ def bind_place(
         )
         if above_q is None or before_q is None:
             continue
-        move = plan_path(ctx.world, ctx.q, before_q, ctx.rng)
-        if move is None:
-            ctx.world.log.failed_moves += 1  # from where the pick left the robot (refine.py's conflict sets)
+        # What happens at the placement first, the move there last (a whole-body search, only worth
+        # planning for a placement the hand can come in to, let go at and leave).
         approach = straight_path(ctx.world, before_q, above_q)[0]
-        lower = straight_path(ctx.world, above_q, at_q)[0]
-        if move is None or approach is None or lower is None:
+        lower = straight_path(ctx.world, above_q, at_q)[0] if approach is not None else None
+        if approach is None or lower is None:
             causes["no motion plan"] = causes.get("no motion plan", 0) + 1
             continue
-        carrying = ctx.snapshot()
         ctx.world.detach()  # the food is an obstacle again: the opening and the retreat must clear it
         opening = release_opening(finger_joint(ctx.world.joint_names, at_q))
         # Out the way it came in, the hand open: up, then back (the arm as on the way in).
@@ -251,10 +249,17 @@ def bind_place(
         release = straight_path(ctx.world, at_q, open_q)[0]
         rise = straight_path(ctx.world, open_q, risen_q)[0] if release is not None else None
         retreat = straight_path(ctx.world, risen_q, away_q)[0] if rise is not None else None
+        ctx.world.attach(food, grasp_in_object)
         if release is None or rise is None or retreat is None:
-            ctx.world.attach(food, grasp_in_object)
             causes["no retreat"] = causes.get("no retreat", 0) + 1
             continue
+        move = plan_path(ctx.world, ctx.q, before_q, ctx.rng)
+        if move is None:
+            ctx.world.log.failed_moves += 1  # from where the pick left the robot (refine.py's conflict sets)
+            causes["no motion plan"] = causes.get("no motion plan", 0) + 1
+            continue
+        carrying = ctx.snapshot()
+        ctx.world.detach()
         settled = _settles(ctx, food, placement, away_q)
         # Let go, the food drops its few millimetres and settles long before the hand is back out: the
         # retreat must clear it where it came to rest.
