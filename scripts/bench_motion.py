@@ -5,7 +5,8 @@
 2. IK: mplib's CLIK defaults against the step and iteration cap the project uses, on the IK queries that
    refining the first skeletons of a few problems asked (solved count and time per query).
 3. Moves: on the moves those refinements asked for that a straight line cannot make, with the scene as
-   it was at each: whole-body RRT-Connect (what `plan_path` does) at several step sizes, and planning in
+   it was at each: whole-body RRT-Connect (what `plan_path` does) at several step sizes, with and without
+   sampling near a tree of few nodes (`rrt.RRTSettings.local_sigma`), and planning in
    stages (fold the arm, drive, unfold), each with three seeds (solved count, mean and median seconds);
    and mplib's OMPL RRT-Connect, with and without its path simplification, each path it finds re-checked
    at the 2 cm sweep the project uses (OMPL checks motions at its own, coarser resolution).
@@ -18,13 +19,13 @@ import argparse
 import itertools
 import statistics
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from pigi_sapien.config.task import load_task
 from pigi_sapien.domain.extract import problem_from_spec
-from pigi_sapien.motion import kinematics, paths, pick, place, pull
+from pigi_sapien.motion import kinematics, paths, place, push
 from pigi_sapien.motion.context import Context, Snapshot
 from pigi_sapien.motion.refine import BoundPlan, Budget, sample_plan
 from pigi_sapien.motion.rrt import RRTSettings
@@ -100,7 +101,8 @@ def log_queries(tasks: list[str], seeds: int, skeletons: int) -> tuple[list[tupl
         moves.append((current[0], MoveQuery(current[0].snapshot(), start.copy(), goal.copy())))
         return real_plan_path(world, start, goal, rng)
 
-    for module in (pick, place, pull):
+    # Picks and pulls move through `paths.open_and_move`, which calls `paths.plan_path` itself.
+    for module in (paths, place, push):
         module.plan_path = recording_plan_path  # type: ignore[attr-defined]
     for task in tasks:
         for seed in range(seeds):
@@ -118,7 +120,7 @@ def log_queries(tasks: list[str], seeds: int, skeletons: int) -> tuple[list[tupl
                     break
             planner.pinocchio_model = model
             ctx.restore(ctx.snapshot())
-    for module in (pick, place, pull):
+    for module in (paths, place, push):
         module.plan_path = real_plan_path  # type: ignore[attr-defined]
     return ik_calls, moves
 
@@ -145,7 +147,7 @@ def ik_settings(ctx: Context, calls: list[tuple]) -> None:  # type: ignore[type-
         print(f"IK {label}: {solved}/{len(calls)} solved, {per * 1e3:.2f} ms per query")
 
 
-def move_planners(moves: list[tuple[Context, MoveQuery]]) -> None:
+def move_planners(moves: list[tuple[Context, MoveQuery]], only_project: bool = False) -> None:
     hard = []
     for ctx, move in moves:
         ctx.restore(move.snapshot)
@@ -164,7 +166,12 @@ def move_planners(moves: list[tuple[Context, MoveQuery]]) -> None:
         for coarse in (0.08, 0.15, 0.25, 0.4)
     ]
     variants.append(("project (trees at 25 cm, then 8 cm), path at 2 cm", paths.MOVE))
+    variants.append(
+        ("project, but uniform samples only (none near a tree of few nodes)", replace(paths.MOVE, local_sigma=None))
+    )
     variants.append(("staged: fold arm, drive, unfold (each 200 iterations), then whole body", "staged"))
+    if only_project:
+        variants = [v for v in variants if v[0].startswith("project")]
     for label, settings in variants:
         outcomes: list[tuple[bool, float]] = []
         for ctx, move in hard:
@@ -179,7 +186,8 @@ def move_planners(moves: list[tuple[Context, MoveQuery]]) -> None:
                     found = group.plan(move.start, move.goal, settings)  # type: ignore[arg-type]
                 outcomes.append((found is not None, time.perf_counter() - t0))
         _report(label, outcomes)
-    ompl(hard)
+    if not only_project:
+        ompl(hard)
 
 
 def _report(label: str, outcomes: list[tuple[bool, float]], extra: str = "") -> None:
@@ -250,6 +258,9 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=3, help="problems per task whose refinements are logged")
     parser.add_argument("--skeletons", type=int, default=6, help="skeletons refined per problem, at most")
     parser.add_argument("--checks", type=int, default=500, help="random configurations for the collision check")
+    parser.add_argument(
+        "--only-project", action="store_true", help="moves: the project's planner with and without local samples only"
+    )
     args = parser.parse_args()
     if args.seeds < 1 or args.skeletons < 1 or args.checks < 1:
         parser.error("--seeds, --skeletons and --checks must be positive")
@@ -257,7 +268,7 @@ def main() -> None:
     collision_checks(Context.create(realised.built, 0), args.checks)
     ik_calls, moves = log_queries(args.tasks, args.seeds, args.skeletons)
     ik_settings(moves[0][0] if moves else Context.create(realised.built, 0), ik_calls)
-    move_planners(moves)
+    move_planners(moves, args.only_project)
 
 
 if __name__ == "__main__":

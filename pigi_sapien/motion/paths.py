@@ -21,7 +21,7 @@ WAYPOINT_SPACING = 0.1  # largest joint change between the waypoints a move hand
 BASE_MARGIN = 1.0  # metres around start and goal the base may wander while planning a move
 # Trees grown with 25 cm checks, then with 8 cm ones if that path fails the 2 cm check. Coarser trees are
 # faster until too many paths fail the final check (`scripts/bench_motion.py` compares 8 to 40 cm).
-MOVE = RRTSettings(resolution=SWEEP_STEP, search_resolutions=(0.25, 0.08))
+MOVE = RRTSettings(resolution=SWEEP_STEP, search_resolutions=(0.25, 0.08), local_sigma=0.6)
 WHOLE_BODY = (*BASE_JOINTS, "torso_lift_joint", *ARM_JOINTS)
 
 

@@ -5,14 +5,24 @@ its paths (and, near the time limit, its successes) differ between runs; it chec
 not the food the gripper holds; and its path simplification alone took ~0.85 s per plan here, most
 of the cost of a move. Limits are counted in iterations, so a result does not depend on machine speed.
 
-Every edge is checked from its start outward, in steps of at most `resolution` in the weighted L1 norm
+Every edge is checked in steps of at most `resolution` in the weighted L1 norm
 (sum of weight x joint change): with weights bounding how far a joint moves any point of the robot, no
 point moves more than `resolution` metres between checks. Without weights, the largest joint change.
+
+A tree of few nodes grows toward samples near them (`RRTSettings.local_sigma`). A move's goal with the
+hand reaching into a compartment, or its start beside a door leaf just pushed, leaves room only for short
+steps in a few directions, and a step of 1.5 rad toward a sample anywhere in the box collides nearly
+every time: with uniform samples only, such a tree stayed at one node for 1000 rounds and the move
+failed. A tree in open space soon has its few nodes and samples uniformly from then on. On the 66 moves
+no straight line could make in real-fridge refinements (`scripts/bench_motion.py --tasks
+two_fridge_in_real one_fridge_table_in_real --seeds 4 --only-project`, three seeds each): 131/198 solved,
+mean 0.47 s, against 113/198, mean 0.58 s, with uniform samples only.
 """
 
 import itertools
 from collections.abc import Callable
 from dataclasses import dataclass, replace
+from functools import lru_cache
 
 import numpy as np
 
@@ -28,6 +38,10 @@ class RRTSettings:
     weights: tuple[float, ...] | None = None  # per joint; None: steps are measured by the largest joint change
     search_resolutions: tuple[float, ...] = ()  # coarser checks while growing the trees, tried in turn (rrt_connect)
     max_iterations: int = 1000  # extend-and-connect rounds before giving up
+    # A tree with fewer than `stuck_below` nodes draws the samples it grows toward near its own nodes
+    # (normal, this standard deviation per joint) instead of across the whole box; None: never.
+    local_sigma: float | None = None
+    stuck_below: int = 8
 
 
 def segment_steps(a: np.ndarray, b: np.ndarray, resolution: float, weights: tuple[float, ...] | None = None) -> int:
@@ -37,12 +51,31 @@ def segment_steps(a: np.ndarray, b: np.ndarray, resolution: float, weights: tupl
     return max(1, int(np.ceil(span / resolution)))
 
 
+@lru_cache(maxsize=4096)
+def _coarse_to_fine(steps: int) -> tuple[int, ...]:
+    """1..steps, the end first, then midpoints level by level (steps/2, steps/4 and 3 steps/4, ...)."""
+    order, spans = [steps], [(0, steps)]
+    while spans:
+        halves = []
+        for lo, hi in spans:
+            if hi - lo > 1:
+                mid = (lo + hi) // 2
+                order.append(mid)
+                halves += [(lo, mid), (mid, hi)]
+        spans = halves
+    return tuple(order)
+
+
 def free_segment(
     is_free: IsFree, a: np.ndarray, b: np.ndarray, resolution: float, weights: tuple[float, ...] | None = None
 ) -> bool:
-    """Whether the straight segment a -> b is free (the end included, the start assumed free)."""
+    """Whether the straight segment a -> b is free (the end included, the start assumed free).
+
+    The same configurations as checking from a outward, end first and then coarse to fine: a blocked
+    segment (most of a hard move's straight line, a tree extension into a wall) is found blocked after a
+    few checks wherever along it the obstacle lies."""
     steps = segment_steps(a, b, resolution, weights)
-    return all(is_free(a + (b - a) * (i / steps)) for i in range(1, steps + 1))
+    return all(is_free(a + (b - a) * (i / steps)) for i in _coarse_to_fine(steps))
 
 
 class _Tree:
@@ -129,6 +162,19 @@ def rrt_connect(
     return shortcut(path, is_free, settings) if path is not None else None
 
 
+def _sample(
+    tree: _Tree, box: tuple[np.ndarray, np.ndarray], rng: np.random.Generator, settings: RRTSettings
+) -> np.ndarray:
+    """Where a tree grows toward next: uniform in the box (lower, upper), or, for a tree of fewer than
+    `stuck_below` nodes (one just started, or stuck where it started: module notes), near one of its
+    nodes, a short step away."""
+    lower, upper = box
+    if settings.local_sigma is not None and tree.size < settings.stuck_below:
+        node = tree.nodes[int(rng.integers(tree.size))]
+        return np.clip(node + rng.normal(0.0, settings.local_sigma, len(node)), lower, upper)
+    return rng.uniform(lower, upper)
+
+
 def _search(
     is_free: IsFree,
     ends: tuple[np.ndarray, np.ndarray],
@@ -137,12 +183,11 @@ def _search(
     settings: RRTSettings,
 ) -> np.ndarray | None:
     """RRT-Connect proper: grow a tree from each end until they meet; the raw path through both.
-    Samples are drawn uniformly in the box (lower, upper)."""
-    lower, upper = box
+    Samples are drawn in the box (lower, upper), as `_sample` says."""
     trees = (_Tree(ends[0], 256), _Tree(ends[1], 256))
     for iteration in range(settings.max_iterations):
         grow, other = trees[iteration % 2], trees[1 - iteration % 2]
-        sample = rng.uniform(lower, upper)
+        sample = _sample(grow, box, rng, settings)
         index, _ = _extend(grow, sample, is_free, settings)
         if index < 0:  # blocked at once
             continue

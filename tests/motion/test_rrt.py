@@ -4,7 +4,16 @@ import itertools
 
 import numpy as np
 
-from pigi_sapien.motion.rrt import RRTSettings, densify, free_segment, rrt_connect, segment_steps, shortcut
+from pigi_sapien.motion.rrt import (
+    RRTSettings,
+    _sample,
+    _Tree,
+    densify,
+    free_segment,
+    rrt_connect,
+    segment_steps,
+    shortcut,
+)
 
 LOWER, UPPER = np.array([0.0, 0.0]), np.array([10.0, 10.0])
 
@@ -99,3 +108,24 @@ def test_weighted_steps_bound_the_weighted_sweep() -> None:
     a, b = np.zeros(3), np.array([0.3, -0.2, 0.1])
     assert segment_steps(a, b, 0.1) == 3  # largest change 0.3
     assert segment_steps(a, b, 0.1, (1.0, 2.0, 0.0)) == 7  # 0.3 + 0.4
+
+
+def test_a_tree_of_few_nodes_grows_toward_samples_near_them() -> None:
+    """Below `stuck_below` nodes a tree samples near its nodes (a root in a narrow opening can still
+    take short free steps); from then on, uniformly in the box."""
+    settings = RRTSettings(local_sigma=0.3, stuck_below=3)
+    rng = np.random.default_rng(0)
+    tree = _Tree(np.array([2.0, 2.0]), 4)
+    near = np.array([_sample(tree, (LOWER, UPPER), rng, settings) for _ in range(200)])
+    assert np.abs(near - 2.0).max() < 1.5 and 0.2 < near.std(axis=0).min() < 0.4
+    for q in ([2.5, 2.0], [2.0, 2.5]):
+        tree.add(np.array(q), 0)
+    spread = np.array([_sample(tree, (LOWER, UPPER), rng, settings) for _ in range(200)])
+    assert spread.min(axis=0).max() < 1.0 and spread.max(axis=0).min() > 9.0  # the whole box
+    uniform = RRTSettings()  # local_sigma None: uniform from the first node
+    assert (
+        np.abs(
+            np.array([_sample(_Tree(np.array([2.0, 2.0]), 4), (LOWER, UPPER), rng, uniform) for _ in range(200)]) - 2.0
+        ).max()
+        > 5.0
+    )
