@@ -62,6 +62,7 @@ class RefineFailure:
     seconds: float
     counts: dict[str, int] = field(default_factory=dict)
     bindings: int = 0  # actions bound (and later undone) on the way
+    ended: str = ""  # how the search gave up: one of ENDINGS
 
     def __str__(self) -> str:
         action = self.skeleton.actions[self.action_index]
@@ -69,6 +70,10 @@ class RefineFailure:
 
 
 NOTHING_BOUND = "nothing to bind"
+# How a refinement that found no plan ended: no earlier action could change a failure's blockers (robot-
+# independent), nor its conflict set; every retry of the first action failed; the sample budget was spent;
+# the time cap (a safety net) or the planner's timeout stopped it.
+ENDINGS = ("blockers", "conflicts", "retries", "samples", "time cap", "timeout")
 
 
 class _OutOfBudget(Exception):
@@ -129,6 +134,7 @@ def sample_plan(
     deepest: tuple[int, Failure] = (manipulations[0] if manipulations else 0, Failure(NOTHING_BOUND))
     initial = ctx.snapshot()
     bound_count = 0
+    ended = "retries"  # how the last jump that gave up was decided (ENDINGS)
 
     def check_budget() -> None:
         if time.perf_counter() > stop_at:
@@ -142,7 +148,7 @@ def sample_plan(
 
     def search(k: int) -> int | None:
         """Bind manipulations k onward: None when all are bound, else the deepest level worth rebinding."""
-        nonlocal deepest, bound_count
+        nonlocal deepest, bound_count, ended
         if k == len(manipulations):
             return None
         index = manipulations[k]
@@ -161,6 +167,7 @@ def sample_plan(
                 if result.blockers is not None and budget.backjump:
                     # Conflict-directed backjumping: retrying here, or rebinding actions that left the
                     # blockers as they were, samples from the same blocked set.
+                    ended = "blockers"
                     return culprit(result.blockers)
                 if conflicts is not None:
                     log = ctx.world.log
@@ -177,7 +184,9 @@ def sample_plan(
             if target < k:
                 return target
         if conflicts is not None and budget.backjump:
+            ended = "conflicts"
             return culprit(frozenset(conflicts))  # every retry failed on the same scene (module notes)
+        ended = "retries"
         return k - 1
 
     ctx.world.deadline = stop_at
@@ -194,6 +203,7 @@ def sample_plan(
             if isinstance(stop, _OutOfBudget)
             else f"time cap of {budget.seconds:g} s reached"
         )
+        ended = "timeout" if timed_out else "samples" if isinstance(stop, _OutOfBudget) else "time cap"
         started = deepest[1].reason != NOTHING_BOUND
         reason = f"{why} ({deepest[1].reason})" if started else why
         deepest = (deepest[0], Failure(reason, deepest[1].counts))
@@ -202,7 +212,7 @@ def sample_plan(
     seconds = time.perf_counter() - start
     if not found:
         ctx.restore(initial)
-        return RefineFailure(skeleton, deepest[0], deepest[1].reason, seconds, deepest[1].counts, bound_count)
+        return RefineFailure(skeleton, deepest[0], deepest[1].reason, seconds, deepest[1].counts, bound_count, ended)
     return _bound(skeleton, manipulations, bindings)
 
 

@@ -148,9 +148,9 @@ def test_a_blocked_pick_jumps_back_past_a_pull_that_cannot_help() -> None:
     jumped = sample_plan(ctx, problem, skeleton, Budget(seconds=60))
     assert isinstance(jumped, RefineFailure) and jumped.reason.startswith(f"collision with {fridge}:door"), jumped
     # Opening the other fridge cannot unblock this one: its pull is bound once, never rebound.
-    assert jumped.action_index == 3 and jumped.bindings == 1
+    assert jumped.action_index == 3 and jumped.bindings == 1 and jumped.ended == "blockers"
     plain = sample_plan(ctx, problem, skeleton, Budget(seconds=60, backjump=False))
-    assert isinstance(plain, RefineFailure) and plain.bindings == 2
+    assert isinstance(plain, RefineFailure) and plain.bindings == 2 and plain.ended == "retries"
 
 
 def test_refinement_is_deterministic_for_a_seed() -> None:
@@ -180,6 +180,7 @@ def test_a_deadline_stops_refinement_inside_a_binder_and_restores_the_scene() ->
     failed = sample_plan(ctx, problem, with_door, Budget(seconds=60), deadline=start + 0.05)
     assert time.perf_counter() - start < 1.0
     assert isinstance(failed, RefineFailure) and failed.reason.startswith("stopped at the planning timeout")
+    assert failed.ended == "timeout"
     assert ctx.world.deadline is None  # later refinements are not cut short
     assert np.allclose(ctx.q, before.q) and ctx.held is None
     bound = sample_plan(ctx, problem, with_door, Budget(seconds=60))  # the same skeleton still binds after it
@@ -202,8 +203,9 @@ def test_a_pick_failing_on_its_own_scene_jumps_back_past_a_pull_that_cannot_help
     jumped = sample_plan(ctx, problem, skeleton, Budget(seconds=60))
     assert isinstance(jumped, RefineFailure) and jumped.action_index == 3, jumped
     assert jumped.bindings == 1  # the pull of the other fridge was bound once, never rebound
+    assert jumped.ended == "conflicts"
     plain = sample_plan(ctx, problem, skeleton, Budget(seconds=60, backjump=False))
-    assert isinstance(plain, RefineFailure) and plain.bindings == 2
+    assert isinstance(plain, RefineFailure) and plain.bindings == 2 and plain.ended == "retries"
 
 
 def test_the_time_cap_is_reported_apart_from_the_sample_budget() -> None:
@@ -213,5 +215,7 @@ def test_the_time_cap_is_reported_apart_from_the_sample_budget() -> None:
     with_door = ForbidSearch(problem).next_batch(2)[1]
     capped = sample_plan(ctx, problem, with_door, Budget(seconds=0.05))
     assert isinstance(capped, RefineFailure) and capped.reason.startswith("time cap of 0.05 s reached"), capped
+    assert capped.ended == "time cap"
     spent = sample_plan(ctx, problem, with_door, Budget(seconds=60, samples=0))
     assert isinstance(spent, RefineFailure) and spent.reason.startswith("budget exhausted"), spent
+    assert spent.ended == "samples"
