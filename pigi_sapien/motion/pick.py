@@ -2,7 +2,7 @@
 then the move there, the approach, the lift and the retreat with the food attached."""
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -57,6 +57,7 @@ def hand_contacts(world: CollisionWorld, grasp: sapien.Pose, opening: float) -> 
 
 
 GraspCheck = Callable[[sapien.Pose, float], bool]  # (grasp in the food's frame, finger joint holding it) -> usable
+_Grasp = tuple[sapien.Pose, float, float]  # a grasp in the world, the finger joint closed on the food, and opened
 
 
 def _clearing_floor(world: CollisionWorld, level: sapien.Pose, bottom: float) -> list[sapien.Pose]:
@@ -153,19 +154,16 @@ def plan_grasp(
                     order, key=lambda k: world.hand_lowest(free[k][0], free[k][2]) < lo[2] + FLOOR_CLEARANCE
                 )
             ]
-        if then is not None:
-            # Grasps the next action can use first (the place it carries the food to: `bind_place` can
-            # free the hand there), the others after them.
-            usable = [then(food_pose.inv() * f[0], f[1]) for f in free]
-            free = [f for f, ok in zip(free, usable, strict=True) if ok] + [
-                f for f, ok in zip(free, usable, strict=True) if not ok
-            ]
+        # Grasps the next action can use first (the place it carries the food to: `bind_place` can free the
+        # hand there and reach it), the others after them; judged lazily, as the loop below reaches them
+        # (the judgement solves IK).
+        ordered = _usable_first(free, lambda f: then is None or then(food_pose.inv() * f[0], f[1]))
         seed = free_seed(world, q, centre, approach, rng)
         if isinstance(seed, IKResult):
             failures.append(seed)
             continue
         robot_independent = False
-        for grasp, closed, opening in free:
+        for grasp, closed, opening in ordered:
             # The fingers are open (and checked so) in every configuration up to the grasp.
             at_grasp = solve_ik(world, grasp, with_fingers(world.joint_names, seed, opening), rng, tries=4)
             if at_grasp.q is None:
@@ -177,6 +175,17 @@ def plan_grasp(
                 continue
             return GraspPlan(pre.q, at_grasp.q, grasp, food_pose.inv() * grasp, closed)
     return Failure.summarise(failures, blockers={food} if robot_independent else None)
+
+
+def _usable_first(grasps: list[_Grasp], usable: Callable[[_Grasp], bool]) -> Iterator[_Grasp]:
+    """The grasps `usable` accepts, in order, then the others, each judged only when reached."""
+    later = []
+    for grasp in grasps:
+        if usable(grasp):
+            yield grasp
+        else:
+            later.append(grasp)
+    yield from later
 
 
 LIFT = 0.025  # metres the food is raised before the retreat

@@ -156,21 +156,29 @@ def hand_contacts(
 
 PLACEMENT_DRAWS = 10  # placements drawn per sample until the hand alone is free there
 LOOKAHEAD_DRAWS = 4  # placements drawn to see whether a grasp can put the food down in a region at all
+LOOKAHEAD_REACHES = 2  # of those the hand is free at, how many the arm is asked to reach (IK) at most
 
 
 def placeable(ctx: Context, food: str, region: str) -> GraspCheck:
     """For a pick whose food goes to `region` next: whether a grasp (in the food's frame, and the finger
-    joint holding it) frees the hand alone at some of a few sampled placements there. A grasp that does
-    not is no use to that place (a low compartment wants a level hand, a lip in front a pitched one)."""
+    joint holding it) frees the hand alone at some of a few sampled placements there, and the arm then
+    reaches one of them from a sampled base. A grasp that does not is no use to that place (a low
+    compartment wants a level hand, a lip in front a pitched one; a small real compartment's opening
+    leaves no room for the wrist behind a level hand, which only IK finds)."""
 
     def check(grasp_in_object: sapien.Pose, holding: float) -> bool:
+        reached = 0
         for _ in range(LOOKAHEAD_DRAWS):
             placement = sample_placement(ctx, food, region, grasp_in_object)
             if placement is None:
                 return False
             gripper = placement * grasp_in_object
             if any(not hand_contacts(ctx, gripper, holding, release_opening(holding), lift) for lift in LIFTS):
-                return True
+                if _reach(ctx, region, gripper, []) is not None:
+                    return True
+                reached += 1
+                if reached == LOOKAHEAD_REACHES:
+                    return False
         return False
 
     return check

@@ -4,10 +4,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import sapien
 
 from pigi_sapien.config.task import load_task
 from pigi_sapien.motion.collision_world import CollisionWorld, hand_height
-from pigi_sapien.motion.pick import FLOOR_CLEARANCE, LIFT, GraspPlan, plan_grasp
+from pigi_sapien.motion.pick import FLOOR_CLEARANCE, LIFT, GraspPlan, _usable_first, plan_grasp
 from pigi_sapien.motion.results import Failure
 from pigi_sapien.robot.fetch import HAND_ROOM
 from pigi_sapien.world.crops import entity_points
@@ -112,3 +113,17 @@ def test_flat_food_on_a_deep_floor_is_taken_from_above(shared_partnet: Path, tmp
         approach = plan.grasp_world.to_transformation_matrix()[:3, 0]
         assert approach[2] < -0.9, f"not from above: approach {approach}"
         assert world.hand_lowest(plan.grasp_world, 0.05) >= bottom + FLOOR_CLEARANCE - 1e-3
+
+
+def test_grasps_the_next_action_can_use_come_first_each_judged_when_reached() -> None:
+    """The lookahead solves IK, so `plan_grasp` judges a grasp only when its turn comes."""
+    grasps = [(sapien.Pose([float(i), 0.0, 0.0]), 0.0, 0.01) for i in range(5)]
+    judged: list[float] = []
+
+    def usable(grasp: tuple[sapien.Pose, float, float]) -> bool:
+        judged.append(float(grasp[0].p[0]))
+        return judged[-1] in (1.0, 3.0)
+
+    ordered = _usable_first(grasps, usable)
+    assert float(next(ordered)[0].p[0]) == 1.0 and judged == [0.0, 1.0]
+    assert [float(g[0].p[0]) for g in ordered] == [3.0, 0.0, 2.0, 4.0] and len(judged) == 5
