@@ -167,7 +167,7 @@ def placeable(ctx: Context, food: str, region: str) -> GraspCheck:
     leaves no room for the wrist behind a level hand, which only IK finds)."""
 
     def check(grasp_in_object: sapien.Pose, holding: float) -> bool:
-        reached = 0
+        unreached = 0  # placements the hand was free at and IK did not reach
         for _ in range(LOOKAHEAD_DRAWS):
             placement = sample_placement(ctx, food, region, grasp_in_object)
             if placement is None:
@@ -176,8 +176,8 @@ def placeable(ctx: Context, food: str, region: str) -> GraspCheck:
             if any(not hand_contacts(ctx, gripper, holding, release_opening(holding), lift) for lift in LIFTS):
                 if _reach(ctx, region, gripper, []) is not None:
                     return True
-                reached += 1
-                if reached == LOOKAHEAD_REACHES:
+                unreached += 1
+                if unreached == LOOKAHEAD_REACHES:
                     return False
         return False
 

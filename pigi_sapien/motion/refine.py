@@ -196,14 +196,12 @@ def sample_plan(
         found = False
         timed_out = deadline is not None and time.perf_counter() >= deadline and deadline < start + budget.seconds
         # The sample budget decides; the per-skeleton seconds are a safety net, reported apart when hit.
-        why = (
-            "stopped at the planning timeout"
-            if timed_out
-            else "budget exhausted"
-            if isinstance(stop, _OutOfBudget)
-            else f"time cap of {budget.seconds:g} s reached"
-        )
         ended = "timeout" if timed_out else "samples" if isinstance(stop, _OutOfBudget) else "time cap"
+        why = {
+            "timeout": "stopped at the planning timeout",
+            "samples": "budget exhausted",
+            "time cap": f"time cap of {budget.seconds:g} s reached",
+        }[ended]
         started = deepest[1].reason != NOTHING_BOUND
         reason = f"{why} ({deepest[1].reason})" if started else why
         deepest = (deepest[0], Failure(reason, deepest[1].counts))
