@@ -23,6 +23,8 @@ from pigi_sapien.cli.commands import (
     cmd_render,
     cmd_skeletons,
 )
+from pigi_sapien.cli.dataset import cmd_dataset, cmd_generate
+from pigi_sapien.data.settings import BACKENDS, LABEL_MODES, LabelSettings
 from pigi_sapien.errors import PigiError
 from pigi_sapien.planning.registry import PLANNERS, THRESHOLD_RULES, PlannerDefaults
 
@@ -35,6 +37,7 @@ class Terminated(BaseException):
 
 def build_parser() -> OneLineParser:
     defaults = PlannerDefaults()
+    labels = LabelSettings()
     parser = OneLineParser(prog="pigi", description="PIGINet task and motion planning in SAPIEN kitchens")
     parser.add_argument("-v", "--verbose", action="count", default=0, help="more logging (-v info, -vv debug)")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -77,6 +80,35 @@ def build_parser() -> OneLineParser:
     p.add_argument("--no-gif", action="store_true", help="skip rendering solution.gif")
     p.add_argument("--out", required=True, help="a new folder, or one pigi wrote (replaced atomically)")
     p.set_defaults(func=cmd_plan)
+
+    p = sub.add_parser("generate", help="label the skeletons of sampled problems by refinement into a dataset")
+    p.add_argument("task", help="task YAML, e.g. tasks/one_fridge_table_in.yaml")
+    p.add_argument("-n", type=positive_int, required=True, help="problems: seeds SEED .. SEED+N-1")
+    p.add_argument("--out", required=True, help="a new folder, or a dataset to resume or extend")
+    p.add_argument("--seed", type=seed, default=0, help="the first problem's seed")
+    p.add_argument("--skeletons", type=positive_int, default=labels.skeletons, help="K: skeletons per problem")
+    p.add_argument("--samples", type=positive_int, default=labels.samples, help="binder samples per skeleton")
+    p.add_argument("--labels", choices=LABEL_MODES, default=labels.labels, help="refine all, or first-solution")
+    p.add_argument("--workers", type=positive_int, default=None, help="default: one per core")
+    p.add_argument("--backend", choices=BACKENDS, default="local")
+    p.add_argument("--address", default=None, help="for --backend ray: a running cluster (default: a local Ray)")
+    p.add_argument("--no-share", action="store_true", help="refine every skeleton from scratch (same labels)")
+    p.set_defaults(func=cmd_generate)
+
+    p = sub.add_parser("dataset", help="verify, summarise, show or render a generated dataset")
+    actions = p.add_subparsers(dest="action", required=True)
+    a = actions.add_parser("verify", help="check every file against the manifest (exit 1 names the first bad one)")
+    a.add_argument("dir")
+    a = actions.add_parser("stats", help="label balance, certainty, plan lengths, time per part")
+    a.add_argument("dir")
+    a.add_argument("--json", action="store_true")
+    a.add_argument("--against", default=None, help="a refine-mode dataset of the same problems: label noise")
+    a = actions.add_parser("show", help="one problem's skeletons with labels and reasons, and its picture")
+    a.add_argument("dir")
+    a.add_argument("problem", type=seed, help="the problem's seed")
+    a = actions.add_parser("render", help="render every problem's scene picture and crops into the cache")
+    a.add_argument("dir")
+    p.set_defaults(func=cmd_dataset)
 
     p = sub.add_parser("prepare", help="build Fetch's derived planning files (cached)")
     p.set_defaults(func=cmd_prepare)

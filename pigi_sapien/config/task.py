@@ -26,6 +26,9 @@ class AssetsConfig(Strict):
     fridges: ModelPool = ModelPool()
     foods: ModelPool = ModelPool()
     tables: ModelPool = ModelPool()
+    # The category the movable objects ("foods" in the problem) are drawn from: staplers make the paper's
+    # unseen-category split (with foods.split: unseen_category).
+    movable: Literal["food", "stapler", "bottle"] = "food"
 
 
 IntRange = tuple[int, int]

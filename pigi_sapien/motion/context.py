@@ -33,11 +33,14 @@ class Context:
     held: Held | None = None
     samples: int = 0  # samples drawn so far (the budget counts them)
     log: list[str] = field(default_factory=list)
+    seed: int = 0  # SAMPLE-PLAN seeds each binding from this and where in which skeleton it is
+    bind_seconds: dict[str, float] = field(default_factory=dict)  # binding time by action name (profiling)
 
     @staticmethod
     def create(built: BuiltScene, seed: int) -> "Context":
         world = CollisionWorld(built)
-        return Context(built, world, world.from_sapien(built.robot.get_qpos()), np.random.default_rng(seed))
+        q = world.from_sapien(built.robot.get_qpos())
+        return Context(built, world, q, np.random.default_rng(seed), seed=seed)
 
     def snapshot(self) -> Snapshot:
         return Snapshot(

@@ -26,6 +26,7 @@ import sapien
 
 from pigi_sapien.domain.problem import Problem
 from pigi_sapien.domain.terms import Action, Skeleton, is_free
+from pigi_sapien.motion.bind_memo import BindMemo, Remembered, attempt_name, attempt_rng
 from pigi_sapien.motion.collision_world import CheckLog, OutOfTime
 from pigi_sapien.motion.context import Context
 from pigi_sapien.motion.pick import bind_pick
@@ -52,6 +53,8 @@ class BoundPlan:
     actions: list[Action]  # the skeleton with every free parameter replaced by a bound name
     values: dict[str, list[float]]  # bound name -> value
     segments: list[Segment]
+    samples: int = 0  # binder samples drawn for it
+    bindings: int = 0  # actions bound on the way (those later undone included)
 
 
 @dataclass
@@ -63,6 +66,7 @@ class RefineFailure:
     counts: dict[str, int] = field(default_factory=dict)
     bindings: int = 0  # actions bound (and later undone) on the way
     ended: str = ""  # how the search gave up: one of ENDINGS
+    samples: int = 0  # binder samples drawn for it
 
     def __str__(self) -> str:
         action = self.skeleton.actions[self.action_index]
@@ -120,15 +124,25 @@ def _history_free(action: Action, log: CheckLog) -> bool:
 
 
 def sample_plan(
-    ctx: Context, problem: Problem, skeleton: Skeleton, budget: Budget = Budget(), deadline: float | None = None
+    ctx: Context,
+    problem: Problem,
+    skeleton: Skeleton,
+    budget: Budget = Budget(),
+    deadline: float | None = None,
+    memo: BindMemo | None = None,
 ) -> BoundPlan | RefineFailure:
     """Bind the skeleton; the context's scene ends in the plan's final state on success, restored on failure.
 
-    `deadline` (a `time.perf_counter()` time, e.g. the planner's overall timeout) stops refinement there
-    even in the middle of a binder, as does `budget.seconds`."""
+    Each binding attempt draws from its own generator (`bind_memo.attempt_rng`), so the outcome does not
+    depend on what was refined before. `memo` (one per problem) shares attempts between skeletons with a
+    common prefix. `deadline` (a `time.perf_counter()` time, e.g. the planner's overall timeout) stops
+    refinement there even in the middle of a binder, as does `budget.seconds`."""
     start = time.perf_counter()
     stop_at = start + budget.seconds if deadline is None else min(start + budget.seconds, deadline)
-    first_samples = ctx.samples
+    if memo is not None and memo.seed != ctx.seed:
+        raise ValueError(f"a memo of seed {memo.seed} used with a context of seed {ctx.seed}")
+    canonical = skeleton.canonical()
+    spent = 0  # samples drawn for this skeleton, remembered attempts included
     manipulations = [i for i, a in enumerate(skeleton.actions) if a.name != "move"]
     bindings: list[Binding] = []
     deepest: tuple[int, Failure] = (manipulations[0] if manipulations else 0, Failure(NOTHING_BOUND))
@@ -139,14 +153,46 @@ def sample_plan(
     def check_budget() -> None:
         if time.perf_counter() > stop_at:
             raise OutOfTime
-        if ctx.samples - first_samples > budget.samples:
+        if spent > budget.samples:
             raise _OutOfBudget
 
     def culprit(blockers: frozenset[str]) -> int:
         """The deepest bound manipulation that changed one of the blockers (-1: none did)."""
         return max((j for j, b in enumerate(bindings) if b.changed & blockers), default=-1)
 
-    def search(k: int) -> int | None:
+    def attempt(k: int, path: tuple[int, ...]) -> Binding | Failure:
+        """Bind manipulation k on retry path `path`, or recall it; the scene as the binding leaves it."""
+        nonlocal spent
+        index = manipulations[k]
+        after = skeleton.actions[manipulations[k + 1]] if k + 1 < len(manipulations) else None
+        name = attempt_name(canonical, index, canonical.actions[manipulations[k + 1]] if after else None, path)
+        known = memo.get(name) if memo is not None else None
+        if known is not None:
+            spent += known.samples
+            if known.after is not None:
+                ctx.restore(known.after)
+            ctx.world.log = known.log
+            return known.result
+        ctx.world.log = CheckLog()
+        ctx.rng = attempt_rng(ctx.seed, name)
+        first, began = ctx.samples, time.perf_counter()
+        result = _bind(ctx, problem, skeleton.actions[index], after)
+        spent += ctx.samples - first
+        kind = skeleton.actions[index].name
+        ctx.bind_seconds[kind] = ctx.bind_seconds.get(kind, 0.0) + time.perf_counter() - began
+        if isinstance(result, Binding):
+            # Continue from the scene as a snapshot restores it, recalled or not: restoring zeroes what a
+            # snapshot does not hold (velocities, drive targets), and both ways must go on alike.
+            state = ctx.snapshot()
+            ctx.restore(state)
+        if memo is not None:
+            memo.put(
+                name,
+                Remembered(result, state if isinstance(result, Binding) else None, ctx.world.log, ctx.samples - first),
+            )
+        return result
+
+    def search(k: int, path: tuple[int, ...] = ()) -> int | None:
         """Bind manipulations k onward: None when all are bound, else the deepest level worth rebinding."""
         nonlocal deepest, bound_count, ended
         if k == len(manipulations):
@@ -154,12 +200,10 @@ def sample_plan(
         index = manipulations[k]
         action = skeleton.actions[index]
         conflicts: set[str] | None = set()  # None once a retry bound, or failed depending on the past
-        for _ in range(budget.retries):
+        for retry in range(budget.retries):
             check_budget()
             before = ctx.snapshot()
-            after = skeleton.actions[manipulations[k + 1]] if k + 1 < len(manipulations) else None
-            ctx.world.log = CheckLog()
-            result = _bind(ctx, problem, action, after)
+            result = attempt(k, (*path, retry))
             if isinstance(result, Failure):
                 if index >= deepest[0]:
                     deepest = (index, result)
@@ -176,7 +220,7 @@ def sample_plan(
             conflicts = None
             bindings.append(result)
             bound_count += 1
-            target = search(k + 1)
+            target = search(k + 1, (*path, retry))
             if target is None:
                 return None
             bindings.pop()
@@ -210,19 +254,25 @@ def sample_plan(
     seconds = time.perf_counter() - start
     if not found:
         ctx.restore(initial)
-        return RefineFailure(skeleton, deepest[0], deepest[1].reason, seconds, deepest[1].counts, bound_count, ended)
-    return _bound(skeleton, manipulations, bindings)
+        reason, counts = deepest[1].reason, deepest[1].counts
+        return RefineFailure(skeleton, deepest[0], reason, seconds, counts, bound_count, ended, spent)
+    plan = _bound(skeleton, manipulations, bindings)
+    plan.samples, plan.bindings = spent, bound_count
+    return plan
 
 
 def refiner(
-    ctx: Context, problem: Problem, budget: Budget
+    ctx: Context, problem: Problem, budget: Budget, share_prefixes: bool = True
 ) -> Callable[[Skeleton, float], tuple[BoundPlan | None, str]]:
     """SAMPLE-PLAN as BATCH-SORTED-TAMP's refine step: (skeleton, seconds left) -> (plan or None, reason).
 
-    The seconds left before the planner's overall timeout cap this refinement too, so a run ends there."""
+    The seconds left before the planner's overall timeout cap this refinement too, so a run ends there.
+    With `share_prefixes`, skeletons refined later recall the attempts of common prefixes (`BindMemo`)."""
+    memo = BindMemo(ctx.seed) if share_prefixes else None
 
     def refine(skeleton: Skeleton, seconds_left: float) -> tuple[BoundPlan | None, str]:
-        bound = sample_plan(ctx, problem, skeleton, budget, deadline=time.perf_counter() + seconds_left)
+        deadline = time.perf_counter() + seconds_left
+        bound = sample_plan(ctx, problem, skeleton, budget, deadline=deadline, memo=memo)
         return (bound, "") if isinstance(bound, BoundPlan) else (None, str(bound))
 
     return refine

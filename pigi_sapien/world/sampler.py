@@ -162,7 +162,7 @@ class _Sampler:
         tables, fridges, foods = (
             self.pool(cfg.assets.tables, "table"),
             self.pool(cfg.assets.fridges, "fridge"),
-            self.pool(cfg.assets.foods, "food"),
+            self.pool(cfg.assets.foods, cfg.assets.movable),
         )
         self.foods = foods
         x = 0.0

@@ -1,0 +1,159 @@
+"""`pigi generate` and `pigi dataset verify|stats|show|render`: labelled datasets on disk."""
+
+import argparse
+import json
+import logging
+from pathlib import Path
+
+from pigi_sapien.errors import PigiError
+
+log = logging.getLogger(__name__)
+
+
+class DatasetCorrupt(PigiError):
+    """A dataset file is missing or does not match its checksum (exit 1: the data, not the command, is bad)."""
+
+    exit_code = 1
+
+
+def cmd_generate(args: argparse.Namespace) -> int:
+    from pigi_sapien.config.task import load_task
+    from pigi_sapien.data.generate import cpu_count, generate, identity
+    from pigi_sapien.data.settings import LabelSettings
+    from pigi_sapien.data.store import create_or_resume
+    from pigi_sapien.world.sampler import layout_spec
+
+    config = load_task(Path(args.task))
+    settings = LabelSettings(
+        skeletons=args.skeletons,
+        samples=args.samples,
+        labels=args.labels,
+        share_prefixes=not args.no_share,
+    )
+    if args.backend == "ray":
+        try:
+            import ray  # noqa: F401
+        except ImportError:
+            raise PigiError("--backend ray needs the ray package (pip install 'ray==2.60.1')") from None
+    elif args.address:
+        raise PigiError("--address is for --backend ray")
+    layout_spec(config, args.seed)  # a task whose models are missing fails here, before the output is made
+    workers = args.workers or cpu_count()
+    seeds = list(range(args.seed, args.seed + args.n))
+    with create_or_resume(args.out, identity(config, args.seed, settings)) as folder:
+        report = generate(folder, config, seeds, settings, workers, args.backend, args.address)
+    counts = report.counts
+    rate = report.labelled / report.seconds * 3600 if report.seconds > 0 else 0.0
+    print(
+        f"{folder.root}: {report.total} problems ({report.labelled} labelled now, {rate:.0f} problems/h); "
+        f"{counts['skeletons']} skeletons, {counts['positives']} feasible ({100 * counts['positive_share']:.1f}%); "
+        f"{counts['problems_without_feasible']} problems without a feasible skeleton"
+        + (f"; {len(report.skipped)} seeds without a valid scene" if report.skipped else "")
+    )
+    return 0
+
+
+def cmd_dataset(args: argparse.Namespace) -> int:
+    return {"verify": _verify, "stats": _stats, "show": _show, "render": _render}[args.action](args)
+
+
+def _verify(args: argparse.Namespace) -> int:
+    from pigi_sapien.data.store import MANIFEST_FILE, PROBLEMS, label_digest, open_dataset, problem_name, sha256
+
+    folder = open_dataset(args.dir)
+    try:
+        manifest = folder.read_manifest()
+    except PigiError as exc:
+        raise DatasetCorrupt(str(exc)) from None
+    files: dict[str, str] = manifest["files"]
+    for rel, digest in sorted(files.items()):
+        path = folder.root / rel
+        if not path.is_file():
+            raise DatasetCorrupt(f"{path}: missing")
+        try:
+            same = sha256(path) == digest
+        except (OSError, ValueError, UnicodeDecodeError) as exc:
+            raise DatasetCorrupt(f"{path}: corrupt ({exc})") from None
+        if not same:
+            raise DatasetCorrupt(f"{path}: corrupt (its sha256 differs from {MANIFEST_FILE})")
+    listed = {int(s) for s in manifest.get("seeds", [])}
+    for seed in folder.seeds():
+        if seed not in listed:
+            raise DatasetCorrupt(f"{folder.problems / problem_name(seed)}: not in {MANIFEST_FILE}")
+    for seed in listed:
+        if not (folder.problems / problem_name(seed)).is_dir():
+            raise DatasetCorrupt(f"{folder.root / PROBLEMS / problem_name(seed)}: missing")
+    if label_digest(files) != manifest.get("label_digest"):
+        raise DatasetCorrupt(f"{folder.root / MANIFEST_FILE}: its label_digest does not match its files")
+    print(f"{folder.root}: {len(listed)} problems, {len(files)} files verified")
+    return 0
+
+
+def _stats(args: argparse.Namespace) -> int:
+    from pigi_sapien.data.stats import ProblemSummary, label_counts, label_noise, table, timing
+    from pigi_sapien.data.store import open_dataset
+
+    folder = open_dataset(args.dir)
+    records = list(folder.records())
+    summaries = [ProblemSummary.of(r) for r in records]
+    out: dict[str, object] = {
+        "dataset": str(folder.root),
+        "task": folder.identity["task"]["task"],
+        "labels": folder.identity["settings"]["labels"],
+        "counts": label_counts(summaries),
+        "timing": timing(summaries),
+    }
+    if args.against:
+        other = open_dataset(args.against)
+        out["label_noise"] = label_noise(records, {r.seed: r for r in other.records()})
+    if args.json:
+        print(json.dumps(out, indent=1))
+        return 0
+    print(f"{folder.root} ({out['task']}, labels: {out['labels']})")
+    print(table(out["counts"], out["timing"]))  # type: ignore[arg-type]
+    if "label_noise" in out:
+        noise: dict[str, float] = out["label_noise"]  # type: ignore[assignment]
+        print(
+            f"label noise against {args.against}: {noise['zero_labels_refinement_binds']} of {noise['zero_labels']} "
+            f"0 labels ({100 * noise['noise_share_of_zeros']:.1f}%) are skeletons refinement binds, on "
+            f"{noise['problems']} problems; {100 * noise['feasible_labelled_zero_share']:.1f}% of the feasible "
+            "skeletons are labelled 0"
+        )
+    return 0
+
+
+def _show(args: argparse.Namespace) -> int:
+    from pigi_sapien.data.store import open_dataset
+
+    folder = open_dataset(args.dir)
+    record = folder.read(args.problem)
+    print(f"{record.task} problem {record.seed}: {record.feasible} of {len(record.labels)} skeletons feasible")
+    for i, s in enumerate(record.labels, 1):
+        mark = "1" if s.label else "0"
+        why = f"  [{s.certainty}] {s.reason}" if s.reason or not s.label else ""
+        print(f"{i:3d} {mark} [{len(s.skeleton):2d}] {s.skeleton.compact}{why}")
+    if record.plan is not None:
+        print("bound plan (shortest feasible):")
+        for action in record.plan["actions"]:
+            print(f"  {action['name']}({', '.join(action['objects'] + action['values'])})")
+    from pigi_sapien.data.images import problem_images
+
+    images = problem_images(record.spec_json)
+    print(f"scene picture: {images.scene}")
+    return 0
+
+
+def _render(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from pigi_sapien.data.images import problem_images
+    from pigi_sapien.data.store import open_dataset
+
+    folder = open_dataset(args.dir)
+    seeds = folder.seeds()
+    last = None
+    for seed in tqdm(seeds, unit="problem", disable=len(seeds) < 2):
+        last = problem_images(folder.read(seed).spec_json)
+    where = last.folder.parent if last is not None else "-"
+    print(f"{folder.root}: scene pictures and crops of {len(seeds)} problems in {where}")
+    return 0

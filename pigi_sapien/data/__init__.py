@@ -1,0 +1,1 @@
+"""Datasets: skeletons of sampled problems labelled by real refinement, stored as JSON folders."""

@@ -1,0 +1,218 @@
+"""Generate a dataset: label problems seed by seed on worker processes or a Ray cluster, and store each as
+it arrives, so a run killed at any moment resumes where it stopped with nothing lost or duplicated.
+
+Workers return records; only this process writes, so the order in which workers finish never reaches the
+files: the same seeds give the same bytes whatever the back-end and worker count (`run.json` aside).
+"""
+
+import ctypes
+import logging
+import os
+import signal
+import subprocess
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from typing import Any
+
+from tqdm import tqdm
+
+from pigi_sapien import __version__
+from pigi_sapien.config.task import TaskConfig
+from pigi_sapien.data.label import label_problem
+from pigi_sapien.data.record import ProblemRecord
+from pigi_sapien.data.settings import Backend, LabelSettings
+from pigi_sapien.data.stats import ProblemSummary, label_counts, timing
+from pigi_sapien.data.store import FORMAT, DatasetFolder, label_digest
+from pigi_sapien.errors import PigiError
+from pigi_sapien.paths import REPO_DIR
+
+log = logging.getLogger(__name__)
+# What a worker sends back: the record, or the reason its seed has no scene (a config that cannot be met).
+Outcome = tuple[int, ProblemRecord | None, str]
+
+
+def identity(config: TaskConfig, first_seed: int, settings: LabelSettings) -> dict[str, Any]:
+    """What a dataset's labels depend on, recorded in `dataset.json` and checked when a run resumes."""
+    return {
+        "format": FORMAT,
+        "task": config.model_dump(mode="json"),
+        "first_seed": first_seed,
+        "settings": settings.identity(),
+    }
+
+
+def code_version() -> str:
+    """The package version and, in a git checkout, the commit (with `+dirty` for uncommitted changes)."""
+    try:
+        commit = subprocess.run(
+            ["git", "-C", str(REPO_DIR), "rev-parse", "--short=10", "HEAD"], capture_output=True, text=True, timeout=10
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "-C", str(REPO_DIR), "status", "--porcelain", "--untracked-files=no", "pigi_sapien"],
+            capture_output=True,
+            text=True,
+            timeout=10,
+        ).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return __version__
+    return f"{__version__}+{commit}{'-dirty' if dirty else ''}" if commit else __version__
+
+
+class _Labeller:
+    """A worker's state: the validated task and settings (caches of models and robot stay warm across seeds)."""
+
+    def __init__(self, config_data: dict[str, Any], settings: LabelSettings) -> None:
+        self.config = TaskConfig.model_validate(config_data)
+        self.settings = settings
+
+    def label(self, seed: int) -> Outcome:
+        try:
+            return seed, label_problem(self.config, seed, self.settings), ""
+        except PigiError as exc:  # the seed has no valid scene: recorded, not retried
+            return seed, None, str(exc)
+
+
+_worker: _Labeller | None = None
+
+
+def _init_local(config_data: dict[str, Any], settings: LabelSettings) -> None:
+    global _worker
+    _die_with_parent()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
+    _worker = _Labeller(config_data, settings)
+
+
+def _label_local(seed: int) -> Outcome:
+    assert _worker is not None
+    return _worker.label(seed)
+
+
+def _die_with_parent() -> None:
+    """Linux: the kernel kills this worker when the parent dies (kill -9 included), so none keeps running."""
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
+def _local(config: TaskConfig, settings: LabelSettings, seeds: list[int], workers: int) -> Iterator[Outcome]:
+    import multiprocessing
+
+    context = multiprocessing.get_context("spawn")
+    with context.Pool(workers, _init_local, (config.model_dump(mode="json"), settings), maxtasksperchild=None) as pool:
+        yield from pool.imap_unordered(_label_local, seeds)
+
+
+def _ray(
+    config: TaskConfig, settings: LabelSettings, seeds: list[int], workers: int, address: str | None
+) -> Iterator[Outcome]:
+    import ray
+    from ray.util import ActorPool
+
+    if address:
+        ray.init(address=address, logging_level=logging.WARNING)
+    else:
+        ray.init(num_cpus=workers, include_dashboard=False, logging_level=logging.WARNING)
+    try:
+        available = int(ray.cluster_resources().get("CPU", 1))
+        count = min(workers, available) if address is None else available
+        actor = ray.remote(num_cpus=1)(_Labeller)
+        actors = [actor.remote(config.model_dump(mode="json"), settings) for _ in range(max(1, count))]
+        pool = ActorPool(actors)
+        yield from pool.map_unordered(lambda a, seed: a.label.remote(seed), seeds)
+    finally:
+        ray.shutdown()
+
+
+@dataclass
+class GenerateReport:
+    labelled: int  # problems labelled by this run
+    skipped: dict[int, str]  # seeds without a valid scene, with the reason
+    total: int  # problems in the dataset now
+    seconds: float
+    counts: dict[str, Any]
+
+
+def generate(
+    folder: DatasetFolder,
+    config: TaskConfig,
+    seeds: list[int],
+    settings: LabelSettings,
+    workers: int,
+    backend: Backend = "local",
+    address: str | None = None,
+    progress: bool = True,
+    on_problem: Callable[[ProblemRecord], None] | None = None,
+) -> GenerateReport:
+    """Label every seed the dataset lacks and store each as it arrives; the manifest follows each one."""
+    start = time.perf_counter()
+    code = code_version()
+    have = set(folder.seeds())
+    summaries = {s: ProblemSummary.of(folder.read(s)) for s in sorted(have)}
+    checksums = folder.checksums(sorted(have))
+    skipped = _previous_skips(folder)
+    todo = [s for s in seeds if s not in have and s not in skipped]
+    if len(todo) < len(seeds):
+        log.warning("resuming: %d of %d problems already there", len(seeds) - len(todo), len(seeds))
+    if backend == "local":
+        outcomes = _local(config, settings, todo, workers)
+    else:
+        outcomes = _ray(config, settings, todo, workers, address)
+    bar = tqdm(total=len(todo), unit="problem", disable=not progress or not todo, dynamic_ncols=True)
+    labelled = 0
+    try:
+        for seed, record, why in outcomes:
+            if record is None:
+                skipped[seed] = why
+                log.warning("seed %d skipped: %s", seed, why)
+            else:
+                record.run["code"] = code
+                checksums.update(folder.write(record))
+                summaries[seed] = ProblemSummary.of(record)
+                labelled += 1
+                if on_problem is not None:
+                    on_problem(record)
+            _write_manifest(folder, summaries, checksums, skipped)
+            bar.update(1)
+            counts = label_counts(summaries.values())
+            hours = (time.perf_counter() - start) / 3600
+            bar.set_postfix_str(f"feasible {100 * counts['positive_share']:.1f}%, {labelled / hours:.0f} problems/h")
+    finally:
+        bar.close()
+    _write_manifest(folder, summaries, checksums, skipped)
+    counts = label_counts(summaries.values())
+    return GenerateReport(labelled, skipped, len(summaries), time.perf_counter() - start, counts)
+
+
+def _previous_skips(folder: DatasetFolder) -> dict[int, str]:
+    try:
+        manifest = folder.read_manifest()
+    except PigiError:
+        return {}
+    return {int(k): str(v) for k, v in dict(manifest.get("skipped", {})).items()}
+
+
+def _write_manifest(
+    folder: DatasetFolder, summaries: dict[int, ProblemSummary], checksums: dict[str, str], skipped: dict[int, str]
+) -> None:
+    """Everything in it is a function of the labels, except `code` (the versions that made them)."""
+    ordered = [summaries[s] for s in sorted(summaries)]
+    folder.write_manifest(
+        {
+            "format": FORMAT,
+            "task": folder.identity["task"]["task"],
+            "identity": folder.identity,
+            "seeds": [s.seed for s in ordered],
+            "skipped": {str(k): v for k, v in sorted(skipped.items())},
+            "counts": label_counts(ordered),
+            "code": timing(ordered)["code_versions"],
+            "label_digest": label_digest(checksums),
+            "files": dict(sorted(checksums.items())),
+        }
+    )
+
+
+def cpu_count() -> int:
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1

@@ -1,0 +1,66 @@
+"""A problem's pictures, derived from its `spec.json`: the scene image and one crop per object, rendered
+deterministically and cached by the spec's content, so a dataset on disk stays JSON only.
+
+    images = problem_images(spec_json)   # renders once; later calls (and other processes) reuse it
+    images.scene, images.crops["fridge1:door1"]
+"""
+
+import hashlib
+import json
+import os
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+
+from pigi_sapien.paths import cache_dir
+
+RENDER_VERSION = 1  # bump when rendering changes: old cache entries are then ignored
+
+
+@dataclass(frozen=True)
+class ProblemImages:
+    folder: Path
+    scene: Path
+    crops: dict[str, Path]  # object name -> crop PNG
+
+
+def images_folder(spec_json: str) -> Path:
+    key = hashlib.sha256(f"{RENDER_VERSION}\n{spec_json.strip()}".encode()).hexdigest()[:20]
+    return cache_dir() / "scenes" / key
+
+
+def problem_images(spec_json: str) -> ProblemImages:
+    folder = images_folder(spec_json)
+    if not (folder / "segments.json").is_file():
+        _render(spec_json, folder)
+    segments = json.loads((folder / "segments.json").read_text())
+    crops = {name: folder / "crops" / f"{name.replace(':', '__')}.png" for name in segments}
+    return ProblemImages(folder, folder / "scene.png", crops)
+
+
+def _render(spec_json: str, folder: Path) -> None:
+    """Render into a staging folder and rename it into place (another process may race: either wins)."""
+    from PIL import Image
+
+    from pigi_sapien.world.builder import build_scene
+    from pigi_sapien.world.camera import add_camera, take_picture
+    from pigi_sapien.world.crops import object_crops
+    from pigi_sapien.world.spec import SceneSpec
+
+    spec = SceneSpec.from_json(spec_json)
+    built = build_scene(spec)
+    picture = take_picture(built, add_camera(built, spec.camera))
+    crops = object_crops(built, picture, spec.camera.crop_size)
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    staging = folder.with_name(f".{folder.name}.tmp-{os.getpid()}")
+    shutil.rmtree(staging, ignore_errors=True)
+    (staging / "crops").mkdir(parents=True)
+    Image.fromarray(picture.rgb).save(staging / "scene.png")
+    for crop in crops:
+        Image.fromarray(crop.image).save(staging / "crops" / f"{crop.name.replace(':', '__')}.png")
+    segments = {c.name: {"visible_pixels": c.visible_pixels, "window": c.window} for c in crops}
+    (staging / "segments.json").write_text(json.dumps(segments, indent=1, sort_keys=True) + "\n")
+    try:
+        os.rename(staging, folder)
+    except OSError:  # another process put it there first
+        shutil.rmtree(staging, ignore_errors=True)

@@ -1,0 +1,128 @@
+"""A dataset's statistics: label balance, certainty, problems without a feasible skeleton, plan lengths,
+time per part, and the label noise of first-solution labels against real refinement."""
+
+import statistics
+from collections import Counter
+from collections.abc import Iterable
+from dataclasses import dataclass
+from typing import Any
+
+from pigi_sapien.data.record import ProblemRecord
+from pigi_sapien.data.settings import CERTAINTIES
+
+
+@dataclass(frozen=True)
+class ProblemSummary:
+    """What the statistics need of one problem (kept in memory while a dataset grows)."""
+
+    seed: int
+    labels: tuple[int, ...]
+    certainties: tuple[str, ...]
+    plan_length: int | None  # of the shortest feasible skeleton
+    seconds: tuple[tuple[str, float], ...]
+    peak_rss_mb: float
+    code: str
+
+    @staticmethod
+    def of(record: ProblemRecord) -> "ProblemSummary":
+        plan = record.plan
+        length = int(plan["skeleton"]["length"]) if plan is not None else None
+        seconds = record.run.get("seconds", {})
+        return ProblemSummary(
+            record.seed,
+            tuple(s.label for s in record.labels),
+            tuple(s.certainty for s in record.labels),
+            length,
+            tuple(sorted((str(k), float(v)) for k, v in seconds.items())),
+            float(record.run.get("peak_rss_mb", 0.0)),
+            str(record.run.get("code", "")),
+        )
+
+
+def label_counts(summaries: Iterable[ProblemSummary]) -> dict[str, Any]:
+    """Counts that depend on the labels only (the manifest holds them; equal for equal labels)."""
+    rows = list(summaries)
+    labels = [x for s in rows for x in s.labels]
+    certainty = Counter(c for s in rows for c in s.certainties)
+    lengths = Counter(s.plan_length for s in rows if s.plan_length is not None)
+    positives = sum(labels)
+    return {
+        "problems": len(rows),
+        "skeletons": len(labels),
+        "positives": positives,
+        "negatives": len(labels) - positives,
+        "positive_share": round(positives / len(labels), 4) if labels else 0.0,
+        "certainty": {c: certainty.get(c, 0) for c in CERTAINTIES},
+        "problems_without_feasible": sum(1 for s in rows if not any(s.labels)),
+        "plan_length_histogram": {str(k): lengths[k] for k in sorted(lengths)},
+    }
+
+
+def timing(summaries: Iterable[ProblemSummary]) -> dict[str, Any]:
+    """Seconds per part (scene sampling, search, refinement and binding by action kind), per problem."""
+    rows = list(summaries)
+    parts: Counter[str] = Counter()
+    totals = []
+    for s in rows:
+        got = dict(s.seconds)
+        parts.update(got)
+        totals.append(sum(v for k, v in got.items() if not k.startswith("bind ")))
+    whole = sum(totals)
+    return {
+        "median_problem_seconds": round(statistics.median(totals), 2) if totals else 0.0,
+        "problems_per_core_hour": round(3600 * len(totals) / whole, 1) if whole else 0.0,
+        "share": {k: round(v / whole, 3) for k, v in sorted(parts.items())} if whole else {},
+        "peak_rss_mb_max": round(max((s.peak_rss_mb for s in rows), default=0.0), 1),
+        "code_versions": sorted({s.code for s in rows if s.code}),
+    }
+
+
+def label_noise(solutions: Iterable[ProblemRecord], refined: dict[int, ProblemRecord]) -> dict[str, Any]:
+    """How many of the first-solution labels' 0s real refinement binds, on the problems both datasets hold."""
+    zeros = bound_zeros = feasible = feasible_zero = problems = 0
+    for record in solutions:
+        other = refined.get(record.seed)
+        if other is None:
+            continue
+        truth = {s.skeleton.canonical(): s.label for s in other.labels}
+        problems += 1
+        for s in record.labels:
+            real = truth.get(s.skeleton.canonical())
+            if real is None:
+                continue
+            feasible += real
+            if s.label == 0:
+                zeros += 1
+                bound_zeros += real
+                feasible_zero += real
+    return {
+        "problems": problems,
+        "zero_labels": zeros,
+        "zero_labels_refinement_binds": bound_zeros,
+        "noise_share_of_zeros": round(bound_zeros / zeros, 4) if zeros else 0.0,
+        "feasible_skeletons": feasible,
+        "feasible_labelled_zero_share": round(feasible_zero / feasible, 4) if feasible else 0.0,
+    }
+
+
+def table(counts: dict[str, Any], time: dict[str, Any]) -> str:
+    """The statistics as an aligned text table."""
+    rows = [
+        ("problems", counts["problems"]),
+        ("skeletons", counts["skeletons"]),
+        ("feasible (label 1)", f"{counts['positives']} ({100 * counts['positive_share']:.1f}%)"),
+        ("infeasible (label 0)", counts["negatives"]),
+        *((f"  certainty {c}", n) for c, n in counts["certainty"].items()),
+        ("problems without a feasible skeleton", counts["problems_without_feasible"]),
+        (
+            "shortest plan length: problems",
+            ", ".join(f"{k}: {v}" for k, v in counts["plan_length_histogram"].items()) or "-",
+        ),
+        ("median seconds per problem", time["median_problem_seconds"]),
+        ("problems per core-hour", time["problems_per_core_hour"]),
+        *((f"  time share {k}", f"{100 * v:.1f}%") for k, v in time["share"].items()),
+        ("peak memory per worker (MB)", time["peak_rss_mb_max"]),
+        ("code", ", ".join(time["code_versions"]) or "-"),
+    ]
+    width = max(len(str(k)) for k, _ in rows)
+    return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)

@@ -1,0 +1,16 @@
+task: one_fridge_table_in_heldout
+description: >
+  one_fridge_table_in on held-out instances: fridges and foods the training problems never show
+  (the catalog's heldout split); the generalisation split of unseen objects.
+assets:
+  fridges: {split: heldout}
+  foods: {split: heldout}
+scene:
+  tables: 2
+  fridge_tables: [1]
+  foods_per_fridge: [0, 1]
+  foods_per_table: [1, 2]
+goal:
+  kind: in
+  start: table
+  target: any_fridge

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Generate every committed dataset (README: training/README.md). Each line resumes where an earlier run
+# stopped, so this script can be killed and started again at any time. WORKERS defaults to one per core;
+# BACKEND=ray (and ADDRESS=host:port) runs it on a Ray cluster. Seeds: training problems 0..N-1, test
+# problems from 100000, so that no test scene is a training scene.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PIGI=${PIGI:-.venv/bin/pigi}
+OPTS=(--backend "${BACKEND:-local}")
+[ -n "${WORKERS:-}" ] && OPTS+=(--workers "$WORKERS")
+[ -n "${ADDRESS:-}" ] && OPTS+=(--address "$ADDRESS")
+gen() { "$PIGI" generate "$1" -n "$2" --seed "$3" --out "$4" "${OPTS[@]}"; }
+
+# Training sets: the training instances.
+gen tasks/two_fridge_pick.yaml       150 0 datasets/two_fridge_pick/train
+gen tasks/one_fridge_table_pick.yaml 150 0 datasets/one_fridge_table_pick/train
+gen tasks/two_fridge_in.yaml         300 0 datasets/two_fridge_in/train
+gen tasks/one_fridge_table_in.yaml   300 0 datasets/one_fridge_table_in/train
+
+# Test sets: the same instances, held-out instances, an unseen category (staplers), real fridges.
+for task in two_fridge_pick one_fridge_table_pick two_fridge_in one_fridge_table_in; do
+  gen "tasks/$task.yaml"         50 100000 "datasets/$task/test"
+  gen "tasks/${task}_heldout.yaml" 50 100000 "datasets/$task/test_heldout"
+  gen "tasks/${task}_stapler.yaml" 50 100000 "datasets/$task/test_stapler"
+done
+gen tasks/two_fridge_in_real.yaml       50 100000 datasets/two_fridge_in/test_real
+gen tasks/one_fridge_table_in_real.yaml 50 100000 datasets/one_fridge_table_in/test_real
+
+# The authors' first-solution labels on the first 50 training problems, for the label-noise figure.
+gen_solutions() { "$PIGI" generate "$1" -n 50 --seed 0 --labels solutions --out "$2" "${OPTS[@]}"; }
+gen_solutions tasks/two_fridge_in.yaml       datasets/two_fridge_in/train_solutions
+gen_solutions tasks/one_fridge_table_in.yaml datasets/one_fridge_table_in/train_solutions
