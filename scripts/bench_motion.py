@@ -24,14 +24,14 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from pigi_sapien.config.task import load_task
+from pigi_sapien.data.session import planner_budget
 from pigi_sapien.domain.extract import problem_from_spec
 from pigi_sapien.motion import kinematics, paths, place, push
 from pigi_sapien.motion.context import Context, Snapshot
-from pigi_sapien.motion.refine import BoundPlan, Budget, sample_plan
+from pigi_sapien.motion.refine import BoundPlan, sample_plan
 from pigi_sapien.motion.rrt import RRTSettings
 from pigi_sapien.paths import TASKS_DIR
 from pigi_sapien.planning.forbid_search import ForbidSearch
-from pigi_sapien.planning.registry import PlannerDefaults
 from pigi_sapien.robot.fetch import ARM_JOINTS, BASE_JOINTS, TUCKED_ARM
 from pigi_sapien.world.realise import realise
 
@@ -113,8 +113,7 @@ def log_queries(tasks: list[str], seeds: int, skeletons: int) -> tuple[list[tupl
             planner = ctx.world.planner
             model = planner.pinocchio_model
             planner.pinocchio_model = Recorder(model)
-            d = PlannerDefaults()
-            budget = Budget(seconds=d.skeleton_seconds, samples=d.skeleton_samples)
+            budget = planner_budget()
             for skeleton in ForbidSearch(problem).next_batch(skeletons):
                 if isinstance(sample_plan(ctx, problem, skeleton, budget), BoundPlan):
                     break

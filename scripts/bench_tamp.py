@@ -25,23 +25,15 @@ TASKS = ("one_fridge_table_pick", "two_fridge_pick", "one_fridge_table_in", "two
 
 def run_one(job: tuple[str, int, float, bool]) -> dict[str, Any]:
     from pigi_sapien.config.task import load_task
-    from pigi_sapien.domain.extract import problem_from_spec
-    from pigi_sapien.motion.context import Context
-    from pigi_sapien.motion.refine import Budget, refiner
+    from pigi_sapien.data.session import ProblemSession, planner_budget
     from pigi_sapien.paths import TASKS_DIR
-    from pigi_sapien.planning.registry import PlannerDefaults
     from pigi_sapien.planning.scorers import BaselineScorer
-    from pigi_sapien.planning.tamp import batch_sorted_tamp
-    from pigi_sapien.world.realise import realise
 
     task, seed, timeout, backjump = job
     start = time.perf_counter()
-    realised = realise(load_task(TASKS_DIR / f"{task}.yaml"), seed)
-    problem = problem_from_spec(realised.spec)
-    ctx = Context.create(realised.built, seed)
-    d = PlannerDefaults()
-    refine = refiner(ctx, problem, Budget(seconds=d.skeleton_seconds, samples=d.skeleton_samples, backjump=backjump))
-    result = batch_sorted_tamp(problem, BaselineScorer(), refine, k=d.k, timeout=timeout)
+    session = ProblemSession.open(load_task(TASKS_DIR / f"{task}.yaml"), seed)
+    realised = session.realised
+    result = session.plan(BaselineScorer(), planner_budget(backjump=backjump), timeout=timeout)
     return {
         "task": task,
         "seed": seed,

@@ -20,16 +20,12 @@ import toppra.algorithm
 import toppra.constraint
 
 from pigi_sapien.config.task import load_task
-from pigi_sapien.domain.extract import problem_from_spec
+from pigi_sapien.data.session import ProblemSession
 from pigi_sapien.motion.context import Context
-from pigi_sapien.motion.refine import Budget, refiner
 from pigi_sapien.motion.solution import time_plan
 from pigi_sapien.motion.timing import ACCELERATION, JERK, VELOCITY, TimedPath, parameterise, peak_derivatives
 from pigi_sapien.paths import TASKS_DIR
-from pigi_sapien.planning.registry import PlannerDefaults
 from pigi_sapien.planning.scorers import BaselineScorer
-from pigi_sapien.planning.tamp import batch_sorted_tamp
-from pigi_sapien.world.realise import realise
 
 
 def toppra_spline(path: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
@@ -85,7 +81,6 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("--tasks", nargs="*", default=["one_fridge_table_in", "two_fridge_in"])
     args = parser.parse_args()
-    d = PlannerDefaults()
     print(
         f"{'task':22s} {'n':>2s} {'method':8s} {'duration s':>10s} {'v/limit':>8s} {'a/limit':>8s} "
         f"{'jerk/limit':>10s} {'gripper dev mm':>14s}"
@@ -93,11 +88,9 @@ def main() -> None:
     for task in args.tasks:
         rows: dict[str, list[tuple[float, float, float, float, float]]] = {"toppra": [], "ruckig": [], "blended": []}
         for seed in range(args.seeds):
-            realised = realise(load_task(TASKS_DIR / f"{task}.yaml"), seed)
-            problem = problem_from_spec(realised.spec)
-            ctx = Context.create(realised.built, seed)
-            refine = refiner(ctx, problem, Budget(d.skeleton_seconds, d.skeleton_samples))
-            result = batch_sorted_tamp(problem, BaselineScorer(), refine, k=d.k, timeout=d.timeout)
+            session = ProblemSession.open(load_task(TASKS_DIR / f"{task}.yaml"), seed)
+            ctx = session.ctx
+            result = session.plan(BaselineScorer())
             if result.plan is None:
                 continue
             totals = {m: [0.0, 0.0, 0.0, 0.0, 0.0] for m in ("toppra", "ruckig", "blended")}

@@ -11,16 +11,15 @@ import numpy as np
 import sapien
 
 from pigi_sapien.config.task import TaskConfig
-from pigi_sapien.domain.extract import problem_from_spec
+from pigi_sapien.data.session import ProblemSession
 from pigi_sapien.errors import PigiError
 from pigi_sapien.motion.context import Context
-from pigi_sapien.motion.refine import BoundPlan, Budget, refiner
+from pigi_sapien.motion.refine import BoundPlan, Budget
 from pigi_sapien.motion.solution import TimedSegment, time_plan, to_json
 from pigi_sapien.planning.registry import PLANNERS, PlannerDefaults
 from pigi_sapien.planning.scorers import BaselineScorer, OracleScorer, Scorer, ThresholdRule
-from pigi_sapien.planning.tamp import TampResult, batch_sorted_tamp
+from pigi_sapien.planning.tamp import TampResult
 from pigi_sapien.world.builder import build_scene
-from pigi_sapien.world.realise import realise
 from pigi_sapien.world.replay import replay_frames
 from pigi_sapien.world.spec import SceneSpec
 
@@ -83,12 +82,10 @@ def plan_problem(
     """Sample the problem, plan it, and write the results into the (staging) folder `out`. `scorer`:
     one the caller already made from `options` (made here otherwise)."""
     scorer = scorer if scorer is not None else make_scorer(options)
-    realised = realise(config, seed)
-    problem = problem_from_spec(realised.spec)
-    ctx = Context.create(realised.built, seed)
-    refine = refiner(ctx, problem, Budget(options.skeleton_seconds, options.skeleton_samples))
-    result = batch_sorted_tamp(problem, scorer, refine, k=options.k, timeout=options.timeout, rule=options.rule)
-    _write(out, realised.spec.to_json(), problem.to_json(), result, ctx, options)
+    session = ProblemSession.open(config, seed)
+    budget = Budget(options.skeleton_seconds, options.skeleton_samples)
+    result = session.plan(scorer, budget, k=options.k, timeout=options.timeout, rule=options.rule)
+    _write(out, session.spec.to_json(), session.problem.to_json(), result, session.ctx, options)
     return result
 
 

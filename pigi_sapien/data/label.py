@@ -17,15 +17,13 @@ from typing import Any
 
 from pigi_sapien.config.task import TaskConfig
 from pigi_sapien.data.record import ProblemRecord, SkeletonLabel
+from pigi_sapien.data.session import ProblemSession
 from pigi_sapien.data.settings import CERTAINTY, LabelSettings
-from pigi_sapien.domain.extract import problem_from_spec
 from pigi_sapien.domain.problem import Problem
 from pigi_sapien.domain.terms import Skeleton
 from pigi_sapien.motion.bind_memo import BindMemo
-from pigi_sapien.motion.context import Context
 from pigi_sapien.motion.refine import BoundPlan, RefineFailure, sample_plan
 from pigi_sapien.planning.forbid_search import ForbidSearch
-from pigi_sapien.world.realise import realise
 
 log = logging.getLogger(__name__)
 
@@ -48,9 +46,8 @@ def label_problem(config: TaskConfig, seed: int, settings: LabelSettings) -> Pro
     """The labelled record of problem `seed` of the task (its `run` part holds seconds and memory)."""
     clock = _Clock()
     t = time.perf_counter()
-    realised = realise(config, seed)
-    problem = problem_from_spec(realised.spec)
-    ctx = Context.create(realised.built, seed)
+    session = ProblemSession.open(config, seed)
+    problem, ctx = session.problem, session.ctx
     t = clock.add("scene", t)
     skeletons = first_skeletons(problem, settings)
     t = clock.add("search", t)
@@ -77,7 +74,7 @@ def label_problem(config: TaskConfig, seed: int, settings: LabelSettings) -> Pro
         "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
     }
     log.info("%s seed %d: %d/%d feasible", config.task, seed, sum(x.label for x in labels), len(labels))
-    return ProblemRecord(config.task, seed, realised.spec.to_json(), problem.to_json(), labels, _plan_json(plan), run)
+    return ProblemRecord(config.task, seed, session.spec.to_json(), problem.to_json(), labels, _plan_json(plan), run)
 
 
 def _refine_order(skeletons: list[Skeleton], settings: LabelSettings) -> list[int]:

@@ -23,7 +23,7 @@ from pigi_sapien.motion.kinematics import IKResult
 from pigi_sapien.motion.paths import plan_path, straight_path
 from pigi_sapien.motion.results import Segment
 from pigi_sapien.motion.samplers import BaseSample, free_seed, fridge_front_yaw, seed_at_base
-from pigi_sapien.world.crops import shape_points
+from pigi_sapien.world.crops import shape_points, visual_triangles
 from pigi_sapien.world.sampler import object_geometry
 
 PREGRASP = 0.1  # metres the hand stands off a handle or a leaf before it reaches in
@@ -34,6 +34,8 @@ PUSH_BASES = 6  # bases tried to push a door from
 MIN_PUSH = 0.3  # radians: a shorter push is not worth its motions
 PRESS_AT = (0.7, 0.92)  # where the fingertips press the leaf: share of its width out from the hinge
 FINGER_WIDTH = 0.015  # metres a finger spans beyond its inner face, along the closing direction
+TOUCH = 0.01  # metres of the approach, at its end, on which the fingertips may touch the leaf
+TOUCH_TURN = 0.1  # radians any joint may turn on those last TOUCH metres
 # Where the robot stands to reach into a compartment (`samplers.sample_base`: 0.55-0.9 m behind the target,
 # up to 0.15 m aside): the bases checked against an open door. A door that touches the wheeled base at any of
 # them fences off the floor the base sampler draws from; only a door swinging at floor level can (a fridge's
@@ -74,6 +76,26 @@ def _in_the_way(ctx: Context, door: DoorFrame, angle: float) -> bool:
         ctx.world.sync_object(door.fridge)
 
 
+def _surface_entry(triangles: np.ndarray, origin: np.ndarray, direction: np.ndarray) -> float | None:
+    """How far along `direction` from `origin` the line first meets one of the triangles (n, 3, 3), or None
+    (Moller-Trumbore, every triangle at once)."""
+    if not len(triangles):
+        return None
+    a = triangles[:, 0]
+    e1, e2 = triangles[:, 1] - a, triangles[:, 2] - a
+    p = np.cross(direction, e2)
+    det = np.einsum("ij,ij->i", e1, p)
+    ok = np.abs(det) > 1e-12
+    inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
+    s = origin - a
+    u = np.einsum("ij,ij->i", s, p) * inv
+    q = np.cross(s, e1)
+    v = (q @ direction) * inv
+    t = np.einsum("ij,ij->i", e2, q) * inv
+    hit = ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (t >= 0)
+    return float(t[hit].min()) if hit.any() else None
+
+
 def _entry(pieces: list[np.ndarray], origin: np.ndarray, direction: np.ndarray) -> float | None:
     """How far along `direction` from `origin` the line first enters one of the convex pieces (vertex
     arrays), or None where it misses them all: each piece is the intersection of its hull's half-spaces."""
@@ -105,18 +127,46 @@ def press_pose(ctx: Context, door: DoorFrame, angle: float, share: float, finger
     across = door.door.handle_lever() - float(out @ n) * n
     across /= np.linalg.norm(across)  # from the hinge towards the free edge, in the leaf's plane
     to_shut = np.linalg.inv(door.motion(angle))
-    pieces = [p @ to_shut[:3, :3].T + to_shut[:3, 3] for e in ctx.built.segments[door.name] for p in shape_points(e)]
+    entities = ctx.built.segments[door.name]
+    pieces = [p @ to_shut[:3, :3].T + to_shut[:3, 3] for e in entities for p in shape_points(e)]
+    triangles = np.concatenate([visual_triangles(e) for e in entities]) @ to_shut[:3, :3].T + to_shut[:3, 3]
     width = max(float(np.max((p - hinge) @ across)) for p in pieces)
     centre = hinge + share * width * across + height * axis
     behind = centre - n  # a metre inside the fridge, door shut: the lines run out through the leaf
-    reach = (fingers + FINGER_WIDTH) * np.array([-1.0, 0.0, 1.0])
-    entries = [_entry(pieces, behind + a * across + h * axis, n) for a in reach for h in (-PAD_Z, 0.0, PAD_Z)]
+    reach = (fingers + FINGER_WIDTH) * np.linspace(-1.0, 1.0, 7)
+    heights = PAD_Z * np.linspace(-1.0, 1.0, 5)
+    origins = [behind + a * across + h * axis for a in reach for h in heights]
+    # The first thing in the fingertips' way: a collision piece, or the visual surface where a piece cuts
+    # inside it (a real door's convex pieces miss bin lips by millimetres; the fingers would press into them).
+    entries = [_entry(pieces, o, n) for o in origins] + [_surface_entry(triangles, o, n) for o in origins]
     found = [t for t in entries if t is not None]
     if not found:
         return None
     contact = behind + min(found) * n
     shut = frame(n, axis, contact - PAD_X[1] * n)  # the fingertips' far end on the face
     return sapien.Pose(door.motion(angle) @ shut.to_transformation_matrix())
+
+
+def _press_approach(
+    ctx: Context, door: DoorFrame, pressed: sapien.Pose, pre: IKResult
+) -> tuple[np.ndarray, np.ndarray] | IKResult:
+    """The approach from `pre` to the fingertips on the leaf, and the configuration there. Only its last
+    TOUCH metres may touch the door (the fingertips meet the face): a joint-space line from a pose 10 cm
+    off to one on the face may swing the fingers through the leaf on the way, which contact tolerated
+    along the whole approach would not see."""
+    if pre.q is None:
+        return pre
+    short = handle_ik(ctx, door, offset(pressed, TOUCH), pre.q, tries=2)
+    on = handle_ik(ctx, door, pressed, short.q, tries=1) if short.q is not None else short
+    if short.q is None or on.q is None:
+        return on
+    if float(np.max(np.abs(on.q - short.q))) > TOUCH_TURN:
+        return IKResult(None, "no IK")  # the arm would turn round on the last centimetre: the fingers sweep
+    clear, hits = straight_path(ctx.world, pre.q, short.q)
+    last, more = straight_path(ctx.world, short.q, on.q, tolerate=holding(door)) if clear is not None else (None, [])
+    if clear is None or last is None:
+        return IKResult(None, "collision", hits or more)
+    return np.concatenate([clear, last[1:]]), on.q
 
 
 @dataclass
@@ -168,20 +218,20 @@ def push_on(ctx: Context, door: DoorFrame, start: float, fingers: float) -> Push
             failures.append(seed)
             continue
         pre = handle_ik(ctx, door, offset(pressed, PREGRASP), with_fingers(ctx.world.joint_names, seed, fingers), 3)
-        on = handle_ik(ctx, door, pressed, pre.q, tries=2) if pre.q is not None else pre
-        if pre.q is None or on.q is None:
-            failures.append(on)
+        found = _press_approach(ctx, door, pressed, pre)
+        if isinstance(found, IKResult):
+            failures.append(found)
             continue
-        approach, hits = straight_path(ctx.world, pre.q, on.q, tolerate=holding(door))
-        move = plan_path(ctx.world, ctx.q, pre.q, ctx.rng) if approach is not None else None
-        if approach is None or move is None:
-            failures.append(IKResult(None, "collision", hits) if approach is None else IKResult(None, "no motion plan"))
+        approach, on_q = found
+        move = plan_path(ctx.world, ctx.q, approach[0], ctx.rng)
+        if move is None:
+            failures.append(IKResult(None, "no motion plan"))
             continue
         break
     else:
         return failures[-1]
     state = ctx.snapshot()
-    followed = follow_arc(ctx, door, pressed, on.q, start, goal)
+    followed = follow_arc(ctx, door, pressed, on_q, start, goal)
     if isinstance(followed, IKResult):
         set_door(ctx, door, start)
         return followed

@@ -48,6 +48,23 @@ def shape_points(entity: sapien.Entity, local: bool = False) -> list[np.ndarray]
     return points
 
 
+def visual_triangles(entity: sapien.Entity) -> np.ndarray:
+    """The triangles (n, 3, 3) of an entity's visual meshes, in the world frame: the surface a camera (and
+    a finger) meets, which a convex collision piece may cut inside by a few millimetres."""
+    body = entity.find_component_by_type(sapien.render.RenderBodyComponent)
+    if body is None:
+        return np.zeros((0, 3, 3))
+    pose = entity.pose.to_transformation_matrix()
+    out = []
+    for shape in body.render_shapes:
+        frame = pose @ shape.local_pose.to_transformation_matrix()
+        scale = np.asarray(shape.scale) if hasattr(shape, "scale") else np.ones(3)
+        for part in shape.parts:
+            v = (np.asarray(part.vertices, dtype=np.float64) * scale) @ frame[:3, :3].T + frame[:3, 3]
+            out.append(v[np.asarray(part.triangles, dtype=np.int64)])
+    return np.concatenate(out) if out else np.zeros((0, 3, 3))
+
+
 def entity_points(entity: sapien.Entity, local: bool = False) -> np.ndarray:
     """Vertices of an entity's collision shapes (boxes as their corners), in the world frame or,
     with `local`, in the entity's own frame."""

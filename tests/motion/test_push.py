@@ -16,7 +16,7 @@ from pigi_sapien.motion.fingers import finger_joint
 from pigi_sapien.motion.grasps import offset
 from pigi_sapien.motion.kinematics import pose_error
 from pigi_sapien.motion.pull import HOLD_TOLERANCE, bind_pull
-from pigi_sapien.motion.push import blocked_share, calls_for_push
+from pigi_sapien.motion.push import TOUCH, blocked_share, calls_for_push
 from pigi_sapien.motion.results import Binding
 from pigi_sapien.paths import TASKS_DIR
 from pigi_sapien.robot.fetch import HOLDING_LINKS
@@ -97,6 +97,13 @@ def _check_push(ctx: Context, door: DoorFrame, binding: Binding, sign: float) ->
     push = binding.segments[-2]
     assert push.door_angles is not None and push.keep is not None
     world = ctx.world
+    approach = binding.segments[-3]
+    assert approach.kind == "approach"
+    set_door(ctx, door, float(push.door_angles[0]))
+    end = np.asarray(world.end_effector_pose(approach.path[-1]).p)
+    for q in approach.path:  # the fingers touch the leaf only on the approach's last centimetre
+        if np.linalg.norm(np.asarray(world.end_effector_pose(q).p) - end) > TOUCH + 0.002:
+            assert world.collisions(q) == [], "the hand meets the door before the fingertips reach its face"
     first = world.end_effector_pose(push.path[0]).to_transformation_matrix()
     pressed = np.linalg.inv(door.motion(float(push.door_angles[0]))) @ first  # in the door's frame
     fingers = finger_joint(world.joint_names, push.path[0])

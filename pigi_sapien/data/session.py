@@ -1,0 +1,60 @@
+"""A sampled problem ready to refine: the one scaffold that `pigi generate`, `pigi plan` and the benchmark
+scripts share (scene, symbolic problem, refinement context, the planner's budget), instead of copies.
+
+    session = ProblemSession.open(config, seed)
+    result = session.plan(BaselineScorer())              # BATCH-SORTED-TAMP with the planner defaults
+    outcome = sample_plan(session.ctx, session.problem, skeleton, planner_budget())
+"""
+
+from dataclasses import dataclass
+
+from pigi_sapien.config.task import TaskConfig
+from pigi_sapien.domain.extract import problem_from_spec
+from pigi_sapien.domain.problem import Problem
+from pigi_sapien.motion.context import Context
+from pigi_sapien.motion.refine import BoundPlan, Budget, refiner
+from pigi_sapien.planning.registry import PlannerDefaults
+from pigi_sapien.planning.scorers import Scorer, ThresholdRule
+from pigi_sapien.planning.tamp import TampResult, batch_sorted_tamp
+from pigi_sapien.world.realise import Realised, realise
+from pigi_sapien.world.spec import SceneSpec
+
+DEFAULTS = PlannerDefaults()
+
+
+def planner_budget(defaults: PlannerDefaults = DEFAULTS, backjump: bool = True) -> Budget:
+    """The per-skeleton refinement budget of the planner's defaults."""
+    return Budget(seconds=defaults.skeleton_seconds, samples=defaults.skeleton_samples, backjump=backjump)
+
+
+@dataclass
+class ProblemSession:
+    config: TaskConfig
+    seed: int
+    realised: Realised
+    problem: Problem
+    ctx: Context
+
+    @staticmethod
+    def open(config: TaskConfig, seed: int) -> "ProblemSession":
+        """Sample the scene of problem `seed` (resampled until it settles), extract its problem."""
+        realised = realise(config, seed)
+        problem = problem_from_spec(realised.spec)
+        return ProblemSession(config, seed, realised, problem, Context.create(realised.built, seed))
+
+    @property
+    def spec(self) -> SceneSpec:
+        return self.realised.spec
+
+    def plan(
+        self,
+        scorer: Scorer,
+        budget: Budget | None = None,
+        k: int = DEFAULTS.k,
+        timeout: float = DEFAULTS.timeout,
+        rule: ThresholdRule = DEFAULTS.rule,
+        share_prefixes: bool = True,
+    ) -> TampResult[BoundPlan]:
+        """BATCH-SORTED-TAMP on this problem with SAMPLE-PLAN as its refine step."""
+        refine = refiner(self.ctx, self.problem, budget or planner_budget(), share_prefixes)
+        return batch_sorted_tamp(self.problem, scorer, refine, k=k, timeout=timeout, rule=rule)

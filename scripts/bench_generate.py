@@ -1,0 +1,72 @@
+"""Benchmark dataset generation: labelled problems per hour on the whole machine, at K = 50.
+
+For each task, `pigi generate`'s library path labels problems SEED.. into a temporary dataset with one
+worker per core and prints: problems per hour (wall clock, whole machine), the median seconds per
+problem, peak memory per worker, and the share of time per part (scene sampling, search, refinement and
+binding by action kind). `--unshared` also labels the same problems with every skeleton refined from
+scratch (the labels are the same byte for byte; the benchmark checks it) and prints what sharing saved.
+
+Run on an otherwise idle machine: `.venv/bin/python scripts/bench_generate.py --problems 20`.
+"""
+
+import argparse
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+from pigi_sapien.config.task import load_task
+from pigi_sapien.data.generate import cpu_count, generate, identity
+from pigi_sapien.data.settings import LabelSettings
+from pigi_sapien.data.stats import ProblemSummary, timing
+from pigi_sapien.data.store import create_or_resume
+from pigi_sapien.paths import TASKS_DIR
+
+
+def run(task: str, seeds: list[int], settings: LabelSettings, workers: int) -> tuple[float, list[ProblemSummary], str]:
+    config = load_task(TASKS_DIR / f"{task}.yaml")
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "ds"
+        with create_or_resume(str(out), identity(config, seeds[0], settings)) as folder:
+            start = time.perf_counter()
+            generate(folder, config, seeds, settings, workers, progress=False)
+            seconds = time.perf_counter() - start
+            summaries = [ProblemSummary.of(r) for r in folder.records()]
+            digest = str(folder.read_manifest()["label_digest"])
+    return seconds, summaries, digest
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--tasks", nargs="*", default=["one_fridge_table_in", "two_fridge_in"])
+    parser.add_argument("--problems", type=int, default=20)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--skeletons", type=int, default=50)
+    parser.add_argument("--workers", type=int, default=cpu_count())
+    parser.add_argument("--unshared", action="store_true", help="also refine every skeleton from scratch")
+    args = parser.parse_args()
+    seeds = list(range(args.seed, args.seed + args.problems))
+    print(f"{args.problems} problems per task, K = {args.skeletons}, {args.workers} workers")
+    for task in args.tasks:
+        shared = LabelSettings(skeletons=args.skeletons)
+        seconds, rows, digest = run(task, seeds, shared, args.workers)
+        t = timing(rows)
+        per_problem = [sum(v for k, v in r.seconds if not k.startswith("bind ")) for r in rows]
+        print(
+            f"{task}: {3600 * len(rows) / seconds:.0f} problems/h on the machine "
+            f"({len(rows)} in {seconds:.0f} s); median {statistics.median(per_problem):.1f} s per problem; "
+            f"peak memory per worker {t['peak_rss_mb_max']:.0f} MB"
+        )
+        print("  time share: " + ", ".join(f"{k} {100 * v:.1f}%" for k, v in t["share"].items()))
+        if args.unshared:
+            alone_seconds, _, alone_digest = run(task, seeds, LabelSettings(args.skeletons, share_prefixes=False), 1)
+            serial, _, _ = run(task, seeds, shared, 1)
+            same = "same labels" if alone_digest == digest else "LABELS DIFFER"
+            print(
+                f"  one worker: shared prefixes {serial:.0f} s, every skeleton from scratch {alone_seconds:.0f} s "
+                f"({100 * (1 - serial / alone_seconds):.0f}% saved; {same})"
+            )
+
+
+if __name__ == "__main__":
+    main()
