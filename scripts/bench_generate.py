@@ -58,6 +58,7 @@ def main() -> None:
             f"peak memory per worker {t['peak_rss_mb_max']:.0f} MB"
         )
         print("  time share: " + ", ".join(f"{k} {100 * v:.1f}%" for k, v in t["share"].items()))
+        print(f"  shared prefixes saved {100 * t['shared_prefix_saving']:.1f}% of the refinement time")
         if args.unshared:
             alone_seconds, _, alone_digest = run(task, seeds, LabelSettings(args.skeletons, share_prefixes=False), 1)
             serial, _, _ = run(task, seeds, shared, 1)

@@ -18,7 +18,7 @@ class DatasetCorrupt(PigiError):
 
 def cmd_generate(args: argparse.Namespace) -> int:
     from pigi_sapien.config.task import load_task
-    from pigi_sapien.data.generate import cpu_count, generate, identity
+    from pigi_sapien.data.generate import generate, identity
     from pigi_sapien.data.settings import LabelSettings
     from pigi_sapien.data.store import create_or_resume
     from pigi_sapien.world.sampler import layout_spec
@@ -38,7 +38,7 @@ def cmd_generate(args: argparse.Namespace) -> int:
     elif args.address:
         raise PigiError("--address is for --backend ray")
     layout_spec(config, args.seed)  # a task whose models are missing fails here, before the output is made
-    workers = args.workers or cpu_count()
+    workers = args.workers
     seeds = list(range(args.seed, args.seed + args.n))
     with create_or_resume(args.out, identity(config, args.seed, settings)) as folder:
         report = generate(folder, config, seeds, settings, workers, args.backend, args.address)

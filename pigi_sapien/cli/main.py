@@ -89,7 +89,7 @@ def build_parser() -> OneLineParser:
     p.add_argument("--skeletons", type=positive_int, default=labels.skeletons, help="K: skeletons per problem")
     p.add_argument("--samples", type=positive_int, default=labels.samples, help="binder samples per skeleton")
     p.add_argument("--labels", choices=LABEL_MODES, default=labels.labels, help="refine all, or first-solution")
-    p.add_argument("--workers", type=positive_int, default=None, help="default: one per core")
+    p.add_argument("--workers", type=positive_int, default=None, help="default: one per core (Ray: per CPU)")
     p.add_argument("--backend", choices=BACKENDS, default="local")
     p.add_argument("--address", default=None, help="for --backend ray: a running cluster (default: a local Ray)")
     p.add_argument("--no-share", action="store_true", help="refine every skeleton from scratch (same labels)")

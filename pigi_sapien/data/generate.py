@@ -106,18 +106,19 @@ def _local(config: TaskConfig, settings: LabelSettings, seeds: list[int], worker
 
 
 def _ray(
-    config: TaskConfig, settings: LabelSettings, seeds: list[int], workers: int, address: str | None
+    config: TaskConfig, settings: LabelSettings, seeds: list[int], workers: int | None, address: str | None
 ) -> Iterator[Outcome]:
+    """One actor per worker (default: per CPU of the cluster), each with one CPU and warm caches."""
     import ray
     from ray.util import ActorPool
 
     if address:
         ray.init(address=address, logging_level=logging.WARNING)
     else:
-        ray.init(num_cpus=workers, include_dashboard=False, logging_level=logging.WARNING)
+        ray.init(num_cpus=workers or cpu_count(), include_dashboard=False, logging_level=logging.WARNING)
     try:
         available = int(ray.cluster_resources().get("CPU", 1))
-        count = min(workers, available) if address is None else available
+        count = min(workers or available, available)
         actor = ray.remote(num_cpus=1)(_Labeller)
         actors = [actor.remote(config.model_dump(mode="json"), settings) for _ in range(max(1, count))]
         pool = ActorPool(actors)
@@ -140,13 +141,14 @@ def generate(
     config: TaskConfig,
     seeds: list[int],
     settings: LabelSettings,
-    workers: int,
+    workers: int | None = None,
     backend: Backend = "local",
     address: str | None = None,
     progress: bool = True,
     on_problem: Callable[[ProblemRecord], None] | None = None,
 ) -> GenerateReport:
-    """Label every seed the dataset lacks and store each as it arrives; the manifest follows each one."""
+    """Label every seed the dataset lacks and store each as it arrives; the manifest follows each one.
+    `workers`: processes (default one per core), or Ray actors (default one per CPU of the cluster)."""
     start = time.perf_counter()
     code = code_version()
     have = set(folder.seeds())
@@ -157,7 +159,7 @@ def generate(
     if len(todo) < len(seeds):
         log.warning("resuming: %d of %d problems already there", len(seeds) - len(todo), len(seeds))
     if backend == "local":
-        outcomes = _local(config, settings, todo, workers)
+        outcomes = _local(config, settings, todo, workers or cpu_count())
     else:
         outcomes = _ray(config, settings, todo, workers, address)
     bar = tqdm(total=len(todo), unit="problem", disable=not progress or not todo, dynamic_ncols=True)

@@ -71,6 +71,7 @@ def label_problem(config: TaskConfig, seed: int, settings: LabelSettings) -> Pro
         "seconds": {**clock.parts, **{f"bind {k}": v for k, v in sorted(ctx.bind_seconds.items())}},
         "skeleton_seconds": seconds,
         "remembered_attempts": memo.hits if memo is not None else 0,
+        "remembered_seconds": memo.saved_seconds if memo is not None else 0.0,  # what sharing saved
         "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
     }
     log.info("%s seed %d: %d/%d feasible", config.task, seed, sum(x.label for x in labels), len(labels))

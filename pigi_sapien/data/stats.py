@@ -10,6 +10,8 @@ from typing import Any
 from pigi_sapien.data.record import ProblemRecord
 from pigi_sapien.data.settings import CERTAINTIES
 
+PARTS = ("scene", "search", "refinement", "bind")  # the order the time shares are printed in
+
 
 @dataclass(frozen=True)
 class ProblemSummary:
@@ -22,6 +24,7 @@ class ProblemSummary:
     seconds: tuple[tuple[str, float], ...]
     peak_rss_mb: float
     code: str
+    remembered_seconds: float = 0.0  # refinement time shared prefixes saved
 
     @staticmethod
     def of(record: ProblemRecord) -> "ProblemSummary":
@@ -36,6 +39,7 @@ class ProblemSummary:
             tuple(sorted((str(k), float(v)) for k, v in seconds.items())),
             float(record.run.get("peak_rss_mb", 0.0)),
             str(record.run.get("code", "")),
+            float(record.run.get("remembered_seconds", 0.0)),
         )
 
 
@@ -68,7 +72,11 @@ def timing(summaries: Iterable[ProblemSummary]) -> dict[str, Any]:
         parts.update(got)
         totals.append(sum(v for k, v in got.items() if not k.startswith("bind ")))
     whole = sum(totals)
+    refinement = parts.get("refinement", 0.0)
+    saved = sum(s.remembered_seconds for s in rows)
     return {
+        # Of the refinement time without sharing (what was spent plus what recalled attempts first took).
+        "shared_prefix_saving": round(saved / (refinement + saved), 3) if refinement + saved else 0.0,
         "median_problem_seconds": round(statistics.median(totals), 2) if totals else 0.0,
         "problems_per_core_hour": round(3600 * len(totals) / whole, 1) if whole else 0.0,
         "share": {k: round(v / whole, 3) for k, v in sorted(parts.items())} if whole else {},
@@ -120,7 +128,11 @@ def table(counts: dict[str, Any], time: dict[str, Any]) -> str:
         ),
         ("median seconds per problem", time["median_problem_seconds"]),
         ("problems per core-hour", time["problems_per_core_hour"]),
-        *((f"  time share {k}", f"{100 * v:.1f}%") for k, v in time["share"].items()),
+        *(
+            (f"  time share {k}" if not k.startswith("bind ") else f"    of which {k}", f"{100 * v:.1f}%")
+            for k, v in sorted(time["share"].items(), key=lambda kv: (PARTS.index(kv[0].split()[0]), kv[0]))
+        ),
+        ("refinement time shared prefixes saved", f"{100 * time['shared_prefix_saving']:.1f}%"),
         ("peak memory per worker (MB)", time["peak_rss_mb_max"]),
         ("code", ", ".join(time["code_versions"]) or "-"),
     ]

@@ -39,6 +39,7 @@ class Remembered:
     after: Snapshot | None  # the scene once the binding is made (None for a failure: the scene is restored)
     log: CheckLog  # what its checks met (for the conflict sets)
     samples: int  # samples it drew (the budget counts them as if they were drawn again)
+    seconds: float = 0.0  # what computing it took (what each recall saves)
 
 
 @dataclass
@@ -48,11 +49,13 @@ class BindMemo:
     seed: int
     attempts: dict[str, Remembered] = field(default_factory=dict)
     hits: int = 0
+    saved_seconds: float = 0.0  # computing time the recalled attempts took when first made
 
     def get(self, name: str) -> Remembered | None:
         found = self.attempts.get(name)
         if found is not None:
             self.hits += 1
+            self.saved_seconds += found.seconds
         return found
 
     def put(self, name: str, remembered: Remembered) -> None:

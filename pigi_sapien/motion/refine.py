@@ -178,18 +178,16 @@ def sample_plan(
         first, began = ctx.samples, time.perf_counter()
         result = _bind(ctx, problem, skeleton.actions[index], after)
         spent += ctx.samples - first
-        kind = skeleton.actions[index].name
-        ctx.bind_seconds[kind] = ctx.bind_seconds.get(kind, 0.0) + time.perf_counter() - began
+        kind, took = skeleton.actions[index].name, time.perf_counter() - began
+        ctx.bind_seconds[kind] = ctx.bind_seconds.get(kind, 0.0) + took
+        state = None
         if isinstance(result, Binding):
             # Continue from the scene as a snapshot restores it, recalled or not: restoring zeroes what a
             # snapshot does not hold (velocities, drive targets), and both ways must go on alike.
             state = ctx.snapshot()
             ctx.restore(state)
         if memo is not None:
-            memo.put(
-                name,
-                Remembered(result, state if isinstance(result, Binding) else None, ctx.world.log, ctx.samples - first),
-            )
+            memo.put(name, Remembered(result, state, ctx.world.log, ctx.samples - first, took))
         return result
 
     def search(k: int, path: tuple[int, ...] = ()) -> int | None:

@@ -8,6 +8,7 @@ from pigi_sapien.config.task import TaskConfig, load_task
 from pigi_sapien.data.label import first_skeletons, label_problem
 from pigi_sapien.data.record import LABEL_FILES, ProblemRecord
 from pigi_sapien.data.settings import CERTAINTY, LabelSettings
+from pigi_sapien.data.stats import label_noise
 from pigi_sapien.domain.extract import problem_from_spec
 from pigi_sapien.motion.context import Context
 from pigi_sapien.motion.refine import ENDINGS, BoundPlan, sample_plan
@@ -93,6 +94,17 @@ def test_solution_labels_mark_the_first_bound_skeleton_in_baseline_order(
             assert (s.ended, s.reason) == (record.labels[i].ended, record.labels[i].reason)
         elif i != first:
             assert (s.certainty, s.ended) == ("assumed", "not refined")
+
+
+def test_label_noise_counts_the_first_solution_zeros_that_refinement_binds(
+    pick_task: TaskConfig, record: ProblemRecord
+) -> None:
+    solutions = label_problem(pick_task, 0, LabelSettings(skeletons=6, labels="solutions"))
+    noise = label_noise([solutions], {0: record})
+    assert noise["problems"] == 1 and noise["zero_labels"] == len(record.labels) - 1
+    assert noise["zero_labels_refinement_binds"] == record.feasible - 1
+    assert noise["feasible_skeletons"] == record.feasible
+    assert label_noise([solutions], {1: record})["problems"] == 0  # only problems both datasets hold
 
 
 def test_staplers_replace_the_food_in_the_unseen_category_split() -> None:
