@@ -23,15 +23,20 @@ from pigi_sapien.data.store import create_or_resume
 from pigi_sapien.paths import TASKS_DIR
 
 
-def run(task: str, seeds: list[int], settings: LabelSettings, workers: int) -> tuple[float, list[ProblemSummary], str]:
+def run(
+    task: str, seeds: list[int], settings: LabelSettings, workers: int, keep: Path | None = None
+) -> tuple[float, list[ProblemSummary], str]:
+    """Label the seeds into a new dataset (under `keep`, else a temporary folder): seconds, summaries, digest."""
     config = load_task(TASKS_DIR / f"{task}.yaml")
     with tempfile.TemporaryDirectory() as tmp:
-        out = Path(tmp) / "ds"
+        out = keep if keep is not None else Path(tmp) / "ds"
         with create_or_resume(str(out), identity(config, seeds[0], settings)) as folder:
+            if set(folder.seeds()) & set(seeds):
+                raise SystemExit(f"{out} already holds some of these problems: the benchmark would not label them")
             start = time.perf_counter()
             generate(folder, config, seeds, settings, workers, progress=False)
             seconds = time.perf_counter() - start
-            summaries = [ProblemSummary.of(r) for r in folder.records()]
+            summaries = [ProblemSummary.of(folder.read(s)) for s in seeds]
             digest = str(folder.read_manifest()["label_digest"])
     return seconds, summaries, digest
 
@@ -44,12 +49,16 @@ def main() -> None:
     parser.add_argument("--skeletons", type=int, default=50)
     parser.add_argument("--workers", type=int, default=cpu_count())
     parser.add_argument("--unshared", action="store_true", help="also refine every skeleton from scratch")
+    parser.add_argument(
+        "--keep", default=None, help="write the (shared) datasets to KEEP/TASK/train instead of a temporary folder"
+    )
     args = parser.parse_args()
     seeds = list(range(args.seed, args.seed + args.problems))
     print(f"{args.problems} problems per task, K = {args.skeletons}, {args.workers} workers")
     for task in args.tasks:
         shared = LabelSettings(skeletons=args.skeletons)
-        seconds, rows, digest = run(task, seeds, shared, args.workers)
+        keep = Path(args.keep) / task / "train" if args.keep else None
+        seconds, rows, digest = run(task, seeds, shared, args.workers, keep)
         t = timing(rows)
         per_problem = [sum(v for k, v in r.seconds if not k.startswith("bind ")) for r in rows]
         print(
