@@ -90,9 +90,15 @@ def _verify(args: argparse.Namespace) -> int:
 
 
 def _stats(args: argparse.Namespace) -> int:
-    from pigi_sapien.data.stats import ProblemSummary, label_counts, label_noise, table, timing
+    from pigi_sapien.data.stats import ProblemSummary, label_counts, label_noise, markdown_rows, table, timing
     from pigi_sapien.data.store import open_dataset
 
+    if args.more:
+        if args.against or args.json:
+            raise PigiError("--against and --json take one dataset")
+        folders = [open_dataset(d) for d in [args.dir, *args.more]]  # all checked before any is read
+        print("\n".join(markdown_rows([(str(f.root), [ProblemSummary.of(r) for r in f.records()]) for f in folders])))
+        return 0
     folder = open_dataset(args.dir)
     records = list(folder.records())
     summaries = [ProblemSummary.of(r) for r in records]

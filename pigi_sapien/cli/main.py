@@ -101,6 +101,7 @@ def build_parser() -> OneLineParser:
     a.add_argument("dir")
     a = actions.add_parser("stats", help="label balance, certainty, plan lengths, time per part")
     a.add_argument("dir")
+    a.add_argument("more", nargs="*", help="more datasets: one Markdown row each")
     a.add_argument("--json", action="store_true")
     a.add_argument("--against", default=None, help="a refine-mode dataset of the same problems: label noise")
     a = actions.add_parser("show", help="one problem's skeletons with labels and reasons, and its picture")

@@ -138,3 +138,20 @@ def table(counts: dict[str, Any], time: dict[str, Any]) -> str:
     ]
     width = max(len(str(k)) for k, _ in rows)
     return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
+
+
+def markdown_rows(datasets: list[tuple[str, list[ProblemSummary]]]) -> list[str]:
+    """One Markdown table row per dataset: the figures `training/README.md` lists."""
+    out = [
+        "| dataset | problems | skeletons | feasible | refuted / budget / uncertain 0s | no feasible | median s |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for name, rows in datasets:
+        c, t = label_counts(rows), timing(rows)
+        sure = c["certainty"]
+        out.append(
+            f"| {name} | {c['problems']} | {c['skeletons']} | {c['positives']} ({100 * c['positive_share']:.1f}%) "
+            f"| {sure['refuted']} / {sure['budget']} / {sure['uncertain']} | {c['problems_without_feasible']} "
+            f"| {t['median_problem_seconds']} |"
+        )
+    return out

@@ -57,6 +57,9 @@ def test_a_dataset_has_its_problems_manifest_and_verifies(reference: Path, capsy
     assert main(["dataset", "stats", str(reference), "--json"]) == 0
     stats = json.loads(capsys.readouterr().out.split("\n", 1)[1])
     assert stats["counts"] == manifest["counts"]
+    assert main(["dataset", "stats", str(reference), str(reference)]) == 0
+    rows = capsys.readouterr().out.strip().splitlines()
+    assert len(rows) == 4 and rows[2].startswith(f"| {reference} | 4 | 16 |")
 
 
 def test_two_workers_give_the_same_dataset(reference: Path, tmp_path: Path) -> None:

@@ -1,10 +1,12 @@
 """Labels come from real refinement and are a function of (task, seed, skeleton, settings)."""
 
+import json
 from pathlib import Path
 
 import pytest
 
 from pigi_sapien.config.task import TaskConfig, load_task
+from pigi_sapien.data.images import problem_images
 from pigi_sapien.data.label import first_skeletons, label_problem
 from pigi_sapien.data.record import LABEL_FILES, ProblemRecord
 from pigi_sapien.data.settings import CERTAINTY, LabelSettings
@@ -112,3 +114,15 @@ def test_staplers_replace_the_food_in_the_unseen_category_split() -> None:
     spec = realise(config, 3).spec
     movable = [o for o in spec.objects if o.kind == "food"]
     assert movable and all(o.model.key.startswith("Stapler/") for o in movable)
+
+
+def test_a_problems_pictures_are_rendered_from_its_spec_once_and_cached(
+    record: ProblemRecord, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("PIGI_CACHE_DIR", str(tmp_path))
+    images = problem_images(record.spec_json)
+    assert images.folder.parent == tmp_path / "scenes" and images.scene.is_file()
+    names = {o["name"] for o in json.loads(record.spec_json)["objects"]}
+    assert set(images.crops) >= names - {"robot"} and all(p.is_file() for p in images.crops.values())
+    stamp = images.scene.stat().st_mtime_ns
+    assert problem_images(record.spec_json).scene.stat().st_mtime_ns == stamp  # reused, not rendered again
