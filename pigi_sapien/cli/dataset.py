@@ -18,9 +18,9 @@ class DatasetCorrupt(PigiError):
 
 def cmd_generate(args: argparse.Namespace) -> int:
     from pigi_sapien.config.task import load_task
-    from pigi_sapien.data.generate import generate, identity
+    from pigi_sapien.data.generate import connect_ray, generate, identity
     from pigi_sapien.data.settings import LabelSettings
-    from pigi_sapien.data.store import create_or_resume
+    from pigi_sapien.data.store import check_dataset_target, create_or_resume
     from pigi_sapien.world.sampler import layout_spec
 
     config = load_task(Path(args.task))
@@ -30,17 +30,16 @@ def cmd_generate(args: argparse.Namespace) -> int:
         labels=args.labels,
         share_prefixes=not args.no_share,
     )
-    if args.backend == "ray":
-        try:
-            import ray  # noqa: F401
-        except ImportError:
-            raise PigiError("--backend ray needs the ray package (pip install 'ray==2.60.1')") from None
-    elif args.address:
+    if args.address and args.backend != "ray":
         raise PigiError("--address is for --backend ray")
     layout_spec(config, args.seed)  # a task whose models are missing fails here, before the output is made
     workers = args.workers
     seeds = list(range(args.seed, args.seed + args.n))
-    with create_or_resume(args.out, identity(config, args.seed, settings)) as folder:
+    want = identity(config, args.seed, settings)
+    check_dataset_target(args.out, want)
+    if args.backend == "ray":
+        connect_ray(args.address, workers)  # a wrong address fails here, before the output is made
+    with create_or_resume(args.out, want) as folder:
         report = generate(folder, config, seeds, settings, workers, args.backend, args.address)
     counts = report.counts
     rate = report.labelled / report.seconds * 3600 if report.seconds > 0 else 0.0

@@ -9,6 +9,7 @@ import ctypes
 import logging
 import os
 import signal
+import socket
 import subprocess
 import time
 from collections.abc import Callable, Iterator
@@ -112,10 +113,8 @@ def _ray(
     import ray
     from ray.util import ActorPool
 
-    if address:
-        ray.init(address=address, logging_level=logging.WARNING)
-    else:
-        ray.init(num_cpus=workers or cpu_count(), include_dashboard=False, logging_level=logging.WARNING)
+    if not ray.is_initialized():
+        connect_ray(address, workers)
     try:
         available = int(ray.cluster_resources().get("CPU", 1))
         count = min(workers or available, available)
@@ -125,6 +124,35 @@ def _ray(
         yield from pool.map_unordered(lambda a, seed: a.label.remote(seed), seeds)
     finally:
         ray.shutdown()
+
+
+def connect_ray(address: str | None, workers: int | None) -> None:
+    """Start a local Ray (`workers` CPUs) or join the cluster at `address`; one line if that fails. The CLI
+    calls it before the output folder is made, so a wrong address leaves nothing behind."""
+    try:
+        import ray
+    except ImportError:
+        raise PigiError("--backend ray needs the ray package (pip install 'ray==2.60.1')") from None
+    if address and address != "auto":
+        _reachable(address)  # ray.init retries an unreachable address for minutes
+    try:
+        if address:
+            ray.init(address=address, logging_level=logging.WARNING)
+        else:
+            ray.init(num_cpus=workers or cpu_count(), include_dashboard=False, logging_level=logging.WARNING)
+    except (ConnectionError, RuntimeError, ValueError, OSError) as exc:
+        where = f"the Ray cluster at {address}" if address else "a local Ray"
+        raise PigiError(f"--backend ray: cannot start or reach {where}: {' '.join(str(exc).split())}") from None
+
+
+def _reachable(address: str) -> None:
+    host, _, port = address.rpartition(":")
+    if not host or not port.isdigit():
+        raise PigiError(f"--address {address}: expected HOST:PORT of a Ray head node (or 'auto')")
+    try:
+        socket.create_connection((host, int(port)), timeout=5).close()
+    except OSError as exc:
+        raise PigiError(f"--address {address}: no Ray head node answers there ({exc.strerror or exc})") from None
 
 
 @dataclass

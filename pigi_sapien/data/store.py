@@ -179,17 +179,11 @@ def create_or_resume(raw: str, identity: dict[str, Any], option: str = "--out") 
     settings (the field is named), one another run is writing. A new folder that never received a
     problem is removed again when the run fails."""
     target = Path(os.path.abspath(Path(raw).expanduser()))
-    existing = target / DATASET_FILE
-    if target.is_dir() and not target.is_symlink() and existing.is_file() and _is_dataset(target):
-        folder = open_dataset(target)
-        _same_identity(folder.identity, identity, raw)
-        if not os.access(target, os.W_OK) or not os.access(folder.problems, os.W_OK):
-            raise OutputError(f"{option} {raw}: the dataset is not writable")
+    existing = check_dataset_target(raw, identity, option)
+    if existing is not None:
+        folder = existing
         created = False
     else:
-        checked = check_target(raw, option)  # a new folder or an empty one; never someone else's
-        if checked.exists and any(target.iterdir()):
-            raise OutputError(f"{option} {raw} is an output of another pigi command; choose a new folder")
         created = True
         made = [p for p in (target, *target.parents) if not p.exists()]  # deepest first
         try:
@@ -219,6 +213,22 @@ def create_or_resume(raw: str, identity: dict[str, Any], option: str = "--out") 
     finally:
         with contextlib.suppress(OSError):
             os.close(lock_fd)
+
+
+def check_dataset_target(raw: str, identity: dict[str, Any], option: str = "--out") -> DatasetFolder | None:
+    """The dataset at `raw` if it is one this run may resume, None if `raw` may become a new one; else one
+    line (OutputError). Creates nothing: callers check before they start anything."""
+    target = Path(os.path.abspath(Path(raw).expanduser()))
+    if target.is_dir() and not target.is_symlink() and (target / DATASET_FILE).is_file() and _is_dataset(target):
+        folder = open_dataset(target)
+        _same_identity(folder.identity, identity, raw)
+        if not os.access(target, os.W_OK) or not os.access(folder.problems, os.W_OK):
+            raise OutputError(f"{option} {raw}: the dataset is not writable")
+        return folder
+    checked = check_target(raw, option)  # a new folder or an empty one; never someone else's
+    if checked.exists and any(target.iterdir()):
+        raise OutputError(f"{option} {raw} is an output of another pigi command; choose a new folder")
+    return None
 
 
 def _remove_new(folder: DatasetFolder, made: list[Path]) -> None:

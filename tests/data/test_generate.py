@@ -124,6 +124,7 @@ def test_resuming_with_other_settings_is_refused_and_changes_nothing(reference: 
         ("bad_task", "field 'goal.kind'"),
         ("under_a_file", "is a file"),
         ("foreign", "pigi did not write"),
+        ("ray_address", "no Ray head node answers"),
     ],
 )
 def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path: Path, setup: str, message: str) -> None:
@@ -138,7 +139,8 @@ def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path: Path, setup: 
         out.mkdir(parents=True)
         (out / "notes.txt").write_text("mine")
     before = sorted(str(p) for p in tmp_path.rglob("*"))
-    result = _pigi("generate", task, "-n", "2", "--out", str(out))
+    extra = ["--backend", "ray", "--address", "127.0.0.1:1"] if setup == "ray_address" else []
+    result = _pigi("generate", task, "-n", "2", "--out", str(out), *extra)
     assert result.returncode == 2, result.stderr
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and message in lines[0] and "Traceback" not in result.stderr
