@@ -41,6 +41,20 @@ def run(
     return seconds, summaries, digest
 
 
+def profile(task: str, seed: int, settings: LabelSettings) -> None:
+    """Where one problem's labelling spends its time: pigi's functions by cumulative seconds."""
+    import cProfile
+    import pstats
+
+    from pigi_sapien.data.label import label_problem
+
+    config = load_task(TASKS_DIR / f"{task}.yaml")
+    profiler = cProfile.Profile()
+    profiler.runcall(label_problem, config, seed, settings)
+    stats = pstats.Stats(profiler)
+    stats.sort_stats("cumulative").print_stats(r"pigi_sapien/(motion|data)", 30)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--tasks", nargs="*", default=["one_fridge_table_in", "two_fridge_in"])
@@ -52,7 +66,13 @@ def main() -> None:
     parser.add_argument(
         "--keep", default=None, help="write the (shared) datasets to KEEP/TASK/train instead of a temporary folder"
     )
+    parser.add_argument(
+        "--profile", action="store_true", help="instead: cProfile one problem (the first task, --seed) on one core"
+    )
     args = parser.parse_args()
+    if args.profile:
+        profile(args.tasks[0], args.seed, LabelSettings(skeletons=args.skeletons))
+        return
     seeds = list(range(args.seed, args.seed + args.problems))
     print(f"{args.problems} problems per task, K = {args.skeletons}, {args.workers} workers")
     for task in args.tasks:

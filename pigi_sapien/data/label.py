@@ -54,11 +54,11 @@ def label_problem(config: TaskConfig, seed: int, settings: LabelSettings) -> Pro
     memo = BindMemo(seed) if settings.share_prefixes else None
     initial = ctx.snapshot()
     outcomes: dict[int, BoundPlan | RefineFailure] = {}
-    seconds: list[float] = []
+    seconds = [0.0] * len(skeletons)  # per skeleton, in the skeletons' order (0 for one not refined)
     for index in _refine_order(skeletons, settings):
         began = time.perf_counter()
         outcome = sample_plan(ctx, problem, skeletons[index], settings.budget, memo=memo)
-        seconds.append(time.perf_counter() - began)
+        seconds[index] = time.perf_counter() - began
         outcomes[index] = outcome
         ctx.restore(initial)  # a bound plan leaves the scene in its final state
         if settings.labels == "solutions" and isinstance(outcome, BoundPlan):

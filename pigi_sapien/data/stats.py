@@ -25,6 +25,7 @@ class ProblemSummary:
     peak_rss_mb: float
     code: str
     remembered_seconds: float = 0.0  # refinement time shared prefixes saved
+    by_ending: tuple[tuple[str, int, float], ...] = ()  # (how refinement ended, skeletons, seconds)
 
     @staticmethod
     def of(record: ProblemRecord) -> "ProblemSummary":
@@ -40,7 +41,20 @@ class ProblemSummary:
             float(record.run.get("peak_rss_mb", 0.0)),
             str(record.run.get("code", "")),
             float(record.run.get("remembered_seconds", 0.0)),
+            _by_ending(record),
         )
+
+
+def _by_ending(record: ProblemRecord) -> tuple[tuple[str, int, float], ...]:
+    seconds = list(record.run.get("skeleton_seconds", []))
+    if len(seconds) != len(record.labels):
+        return ()  # no per-skeleton times recorded
+    found: dict[str, tuple[int, float]] = {}
+    for label, took in zip(record.labels, seconds, strict=True):
+        key = label.ended or "bound"
+        n, total = found.get(key, (0, 0.0))
+        found[key] = (n + 1, total + float(took))
+    return tuple((k, n, t) for k, (n, t) in sorted(found.items()))
 
 
 def label_counts(summaries: Iterable[ProblemSummary]) -> dict[str, Any]:
@@ -72,6 +86,13 @@ def timing(summaries: Iterable[ProblemSummary]) -> dict[str, Any]:
         parts.update(got)
         totals.append(sum(v for k, v in got.items() if not k.startswith("bind ")))
     whole = sum(totals)
+    endings: dict[str, list[float]] = {}
+    for s in rows:
+        for key, n, seconds in s.by_ending:
+            tally = endings.setdefault(key, [0.0, 0.0])
+            tally[0] += n
+            tally[1] += seconds
+    refined = sum(t for _, t in endings.values())
     refinement = parts.get("refinement", 0.0)
     saved = sum(s.remembered_seconds for s in rows)
     return {
@@ -80,6 +101,12 @@ def timing(summaries: Iterable[ProblemSummary]) -> dict[str, Any]:
         "median_problem_seconds": round(statistics.median(totals), 2) if totals else 0.0,
         "problems_per_core_hour": round(3600 * len(totals) / whole, 1) if whole else 0.0,
         "share": {k: round(v / whole, 3) for k, v in sorted(parts.items())} if whole else {},
+        # Refinement time by how skeletons ended: share of the time, skeletons, mean seconds each.
+        "by_ending": {
+            k: {"share": round(t / refined, 3), "skeletons": int(n), "mean_seconds": round(t / n, 2)}
+            for k, (n, t) in sorted(endings.items())
+            if refined and n
+        },
         "peak_rss_mb_max": round(max((s.peak_rss_mb for s in rows), default=0.0), 1),
         "code_versions": sorted({s.code for s in rows if s.code}),
     }
@@ -131,6 +158,10 @@ def table(counts: dict[str, Any], time: dict[str, Any]) -> str:
         *(
             (f"  time share {k}" if not k.startswith("bind ") else f"    of which {k}", f"{100 * v:.1f}%")
             for k, v in sorted(time["share"].items(), key=lambda kv: (PARTS.index(kv[0].split()[0]), kv[0]))
+        ),
+        *(
+            (f"  skeletons ending {k}", f"{v['skeletons']}, {100 * v['share']:.1f}% of the time, {v['mean_seconds']} s")
+            for k, v in time["by_ending"].items()
         ),
         ("refinement time shared prefixes saved", f"{100 * time['shared_prefix_saving']:.1f}%"),
         ("peak memory per worker (MB)", time["peak_rss_mb_max"]),

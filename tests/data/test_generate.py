@@ -57,6 +57,9 @@ def test_a_dataset_has_its_problems_manifest_and_verifies(reference: Path, capsy
     assert main(["dataset", "stats", str(reference), "--json"]) == 0
     stats = json.loads(capsys.readouterr().out.split("\n", 1)[1])
     assert stats["counts"] == manifest["counts"]
+    endings = stats["timing"]["by_ending"]
+    assert sum(e["skeletons"] for e in endings.values()) == 16
+    assert endings["bound"]["skeletons"] == manifest["counts"]["positives"]
     assert main(["dataset", "stats", str(reference), str(reference)]) == 0
     rows = capsys.readouterr().out.strip().splitlines()
     assert len(rows) == 4 and rows[2].startswith(f"| {reference} | 4 | 16 |")
