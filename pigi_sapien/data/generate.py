@@ -12,7 +12,7 @@ import signal
 import socket
 import subprocess
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
 
@@ -173,7 +173,6 @@ def generate(
     backend: Backend = "local",
     address: str | None = None,
     progress: bool = True,
-    on_problem: Callable[[ProblemRecord], None] | None = None,
 ) -> GenerateReport:
     """Label every seed the dataset lacks and store each as it arrives; the manifest follows each one.
     `workers`: processes (default one per core), or Ray actors (default one per CPU of the cluster)."""
@@ -186,9 +185,10 @@ def generate(
     todo = [s for s in seeds if s not in have and s not in skipped]
     if len(todo) < len(seeds):
         log.warning("resuming: %d of %d problems already there", len(seeds) - len(todo), len(seeds))
-    if backend == "local":
+    outcomes: Iterator[Outcome] = iter(())  # nothing to do: no workers started
+    if todo and backend == "local":
         outcomes = _local(config, settings, todo, workers or cpu_count())
-    else:
+    elif todo:
         outcomes = _ray(config, settings, todo, workers, address)
     bar = tqdm(total=len(todo), unit="problem", disable=not progress or not todo, dynamic_ncols=True)
     labelled = 0
@@ -202,8 +202,6 @@ def generate(
                 checksums.update(folder.write(record))
                 summaries[seed] = ProblemSummary.of(record)
                 labelled += 1
-                if on_problem is not None:
-                    on_problem(record)
             _write_manifest(folder, summaries, checksums, skipped)
             bar.update(1)
             counts = label_counts(summaries.values())
