@@ -73,9 +73,9 @@ class ProblemRecord:
         return {
             "spec.json": self.spec_json + "\n",
             "problem.json": self.problem_json + "\n",
-            "skeletons.json": _dump(skeletons),
-            "plan.json": _dump(plan),
-            RUN_FILE: _dump(self.run),
+            "skeletons.json": dump_json(skeletons),
+            "plan.json": dump_json(plan),
+            RUN_FILE: dump_json(self.run),
         }
 
     @staticmethod
@@ -93,5 +93,6 @@ class ProblemRecord:
         )
 
 
-def _dump(data: Any) -> str:
+def dump_json(data: Any) -> str:
+    """JSON as every dataset file is written: sorted keys, one-space indent, a final newline."""
     return json.dumps(data, indent=1, sort_keys=True) + "\n"

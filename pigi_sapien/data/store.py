@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from pigi_sapien.data.record import LABEL_FILES, PROBLEM_FILES, ProblemRecord
+from pigi_sapien.data.record import LABEL_FILES, PROBLEM_FILES, ProblemRecord, dump_json
 from pigi_sapien.errors import PigiError
 from pigi_sapien.storage.guard import MARKER, OutputError, check_target, read_marker
 
@@ -70,10 +70,6 @@ def _write_atomic(path: Path, text: str) -> None:
         f.flush()
         os.fsync(f.fileno())
     os.replace(tmp, path)
-
-
-def _dump(data: Any) -> str:
-    return json.dumps(data, indent=1, sort_keys=True) + "\n"
 
 
 @dataclass
@@ -133,7 +129,7 @@ class DatasetFolder:
         return out
 
     def write_manifest(self, manifest: dict[str, Any]) -> None:
-        _write_atomic(self.root / MANIFEST_FILE, _dump(manifest))
+        _write_atomic(self.root / MANIFEST_FILE, dump_json(manifest))
 
     def read_manifest(self) -> dict[str, Any]:
         path = self.root / MANIFEST_FILE
@@ -199,8 +195,8 @@ def create_or_resume(raw: str, identity: dict[str, Any], option: str = "--out") 
             raise OutputError(f"{option} {raw}: another pigi generate is writing this dataset") from None
         if created:
             marker = {"pigi_output": 1, "command": "generate", "dataset": FORMAT, "files": [DATASET_FILE]}
-            _write_atomic(target / MARKER, _dump(marker))
-            _write_atomic(target / DATASET_FILE, _dump(identity))
+            _write_atomic(target / MARKER, dump_json(marker))
+            _write_atomic(target / DATASET_FILE, dump_json(identity))
             folder.problems.mkdir(exist_ok=True)
         for stale in folder.problems.iterdir():
             if _STAGING.match(stale.name):
