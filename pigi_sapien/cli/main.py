@@ -24,6 +24,7 @@ from pigi_sapien.cli.commands import (
     cmd_skeletons,
 )
 from pigi_sapien.cli.dataset import cmd_dataset, cmd_generate
+from pigi_sapien.cli.train import cmd_train
 from pigi_sapien.data.settings import BACKENDS, LABEL_MODES, LabelSettings
 from pigi_sapien.errors import PigiError
 from pigi_sapien.planning.registry import PLANNERS, THRESHOLD_RULES, PlannerDefaults
@@ -110,6 +111,13 @@ def build_parser() -> OneLineParser:
     a = actions.add_parser("render", help="render every problem's scene picture and crops into the cache")
     a.add_argument("dir")
     p.set_defaults(func=cmd_dataset)
+
+    p = sub.add_parser("train", help="train PIGINet on labelled datasets into a checkpoint with a model card")
+    p.add_argument("config", help="training YAML, e.g. training/piginet.yaml")
+    p.add_argument(
+        "--set", action="append", default=[], metavar="KEY=VALUE", help="override a field, e.g. training.epochs=5"
+    )
+    p.set_defaults(func=cmd_train)
 
     p = sub.add_parser("prepare", help="build Fetch's derived planning files (cached)")
     p.set_defaults(func=cmd_prepare)

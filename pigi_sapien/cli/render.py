@@ -9,7 +9,7 @@ from PIL import Image
 
 from pigi_sapien.config.task import TaskConfig
 from pigi_sapien.world.camera import add_camera, take_picture
-from pigi_sapien.world.crops import object_crops, segmentation_image
+from pigi_sapien.world.crops import object_crops, segmentation_image, space_crops
 from pigi_sapien.world.realise import realise
 
 log = logging.getLogger(__name__)
@@ -22,7 +22,7 @@ def render_scene(config: TaskConfig, seed: int, out: Path) -> dict[str, object]:
     built, spec = realised.built, realised.spec
     camera = add_camera(built, spec.camera)
     picture = take_picture(built, camera)
-    crops = object_crops(built, picture, spec.camera.crop_size)
+    crops = object_crops(built, picture, spec.camera.crop_size) + space_crops(built, picture, spec.camera.crop_size)
     Image.fromarray(picture.rgb).save(out / "scene.png")
     Image.fromarray(segmentation_image(built, picture)).save(out / "segmentation.png")
     np.save(out / "segmentation.npy", picture.segmentation.astype(np.int32))

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from pigi_sapien.paths import cache_dir
 
-RENDER_VERSION = 1  # bump when rendering changes: old cache entries are then ignored
+RENDER_VERSION = 2  # bump when rendering changes: old cache entries are then ignored
 
 
 @dataclass(frozen=True)
@@ -44,13 +44,13 @@ def _render(spec_json: str, folder: Path) -> None:
 
     from pigi_sapien.world.builder import build_scene
     from pigi_sapien.world.camera import add_camera, take_picture
-    from pigi_sapien.world.crops import object_crops
+    from pigi_sapien.world.crops import object_crops, space_crops
     from pigi_sapien.world.spec import SceneSpec
 
     spec = SceneSpec.from_json(spec_json)
     built = build_scene(spec)
     picture = take_picture(built, add_camera(built, spec.camera))
-    crops = object_crops(built, picture, spec.camera.crop_size)
+    crops = object_crops(built, picture, spec.camera.crop_size) + space_crops(built, picture, spec.camera.crop_size)
     folder.parent.mkdir(parents=True, exist_ok=True)
     staging = folder.with_name(f".{folder.name}.tmp-{os.getpid()}")
     shutil.rmtree(staging, ignore_errors=True)

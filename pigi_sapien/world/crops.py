@@ -4,6 +4,9 @@ Each object (a food item, a table, a fridge body, each fridge door separately) g
 around its visible pixels, with every pixel that is not the object set to the background colour. An
 object the camera cannot see gets a background-only crop at the place it would appear (the paper's
 treatment of occlusion), so occluded objects look alike and the learner needs other cues.
+
+A fridge's compartment (a space: air, not a body) gets the unmasked picture around where its box
+appears: a shut door in front of it, or its inside when the door stands open, is what the crop shows.
 """
 
 from dataclasses import dataclass
@@ -12,7 +15,7 @@ import numpy as np
 import sapien
 from PIL import Image
 
-from pigi_sapien.world.builder import BuiltScene
+from pigi_sapien.world.builder import BuiltScene, to_sapien
 from pigi_sapien.world.camera import Picture
 
 BACKGROUND = (0, 0, 0)
@@ -106,6 +109,32 @@ def object_crops(built: BuiltScene, picture: Picture, size: int) -> list[Crop]:
         patch = np.where(mask[v0:v1, u0:u1, None], picture.rgb[v0:v1, u0:u1], np.array(BACKGROUND, np.uint8))
         image = np.asarray(Image.fromarray(patch.astype(np.uint8)).resize((size, size), Image.Resampling.BILINEAR))
         crops.append(Crop(name, image, count, window))
+    return crops
+
+
+def space_crops(built: BuiltScene, picture: Picture, size: int) -> list[Crop]:
+    """One crop per fridge compartment (`fridge1:space2`), unmasked, around its box's projection."""
+    from pigi_sapien.world.framing import box_corners
+    from pigi_sapien.world.sampler import object_geometry
+
+    h, w = picture.segmentation.shape
+    crops = []
+    for obj in built.spec.objects:
+        if obj.kind != "fridge":
+            continue
+        root = to_sapien(obj.pose).to_transformation_matrix()
+        for space in object_geometry(obj).spaces:
+            corners = box_corners(np.array(space.box.lo), np.array(space.box.hi)) @ root[:3, :3].T + root[:3, 3]
+            uv = picture.project(corners)
+            uv = uv[~np.isnan(uv).any(axis=1)]
+            window = (0, 0, w, h)
+            if len(uv):
+                (u0, v0), (u1, v1) = uv.min(axis=0), uv.max(axis=0)
+                window = _square(float(u0), float(v0), float(u1), float(v1), w, h)
+            u0, v0, u1, v1 = window
+            patch = picture.rgb[v0:v1, u0:u1].astype(np.uint8)
+            image = np.asarray(Image.fromarray(patch).resize((size, size), Image.Resampling.BILINEAR))
+            crops.append(Crop(f"{obj.name}:{space.name}", image, (u1 - u0) * (v1 - v0), window))
     return crops
 
 

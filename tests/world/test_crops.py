@@ -59,3 +59,23 @@ def test_hidden_object_crop_sits_where_the_object_projects(rendered: tuple[Reali
             p = np.array([realised.built.actors[crop.name].pose.p])
             u, v = picture.project(p)[0]
             assert u0 - 2 <= u <= u1 + 2 and v0 - 2 <= v <= v1 + 2
+
+
+def test_every_space_gets_a_crop_around_its_box(rendered: tuple[Realised, Picture, list[Crop]]) -> None:
+    from pigi_sapien.world.builder import to_sapien
+    from pigi_sapien.world.crops import space_crops
+    from pigi_sapien.world.sampler import object_geometry
+
+    realised, picture, _ = rendered
+    crops = {c.name: c for c in space_crops(realised.built, picture, 64)}
+    fridges = [o for o in realised.spec.objects if o.kind == "fridge"]
+    expected = {f"{f.name}:{s.name}" for f in fridges for s in object_geometry(f).spaces}
+    assert set(crops) == expected and expected
+    for fridge in fridges:
+        root = to_sapien(fridge.pose).to_transformation_matrix()
+        for space in object_geometry(fridge).spaces:
+            crop = crops[f"{fridge.name}:{space.name}"]
+            u, v = picture.project((root[:3, :3] @ np.array(space.box.center) + root[:3, 3])[None])[0]
+            u0, v0, u1, v1 = crop.window
+            assert u0 <= u <= u1 and v0 <= v <= v1
+            assert crop.image.shape == (64, 64, 3) and crop.image.std() > 5  # the fridge is in it, not a blank

@@ -1,0 +1,85 @@
+"""`pigi train CONFIG [--set key=value ...]`: PIGINet from labelled datasets into a checkpoint, with its
+model card and training curves beside it."""
+
+import argparse
+import shlex
+from pathlib import Path
+
+from pigi_sapien.errors import PigiError
+
+
+def check_checkpoint_target(out: Path) -> None:
+    """Refuse, before any work, to write over anything `pigi train` did not write itself."""
+    from pigi_sapien.learning.card import card_path, curves_path, ours
+    from pigi_sapien.learning.checkpoint import CheckpointError, load_checkpoint
+
+    if out.suffix != ".pt":
+        raise PigiError(f"out: {out}: a checkpoint's name ends in .pt")
+    if out.exists():
+        try:
+            load_checkpoint(out)
+        except CheckpointError:
+            raise PigiError(f"out: {out} exists and is not a PIGINet checkpoint; not replacing it") from None
+    for path in (card_path(out), curves_path(out)):
+        if not ours(path):
+            raise PigiError(f"out: {path} exists and was not written by pigi train; not replacing it")
+    parent = out.parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir() or not _writable(parent):
+        raise PigiError(f"out: cannot write into {parent}")
+
+
+def _writable(path: Path) -> bool:
+    import os
+
+    return os.access(path, os.W_OK | os.X_OK)
+
+
+def cmd_train(args: argparse.Namespace) -> int:
+    from pigi_sapien.data.generate import code_version
+    from pigi_sapien.data.store import open_dataset
+    from pigi_sapien.learning.config import load_train_config
+
+    config = load_train_config(Path(args.config), args.set)
+    out = Path(config.out)
+    check_checkpoint_target(out)
+    for path in config.datasets:
+        open_dataset(path).read_manifest()  # every dataset is there and readable before the work starts
+
+    from pigi_sapien.data.training_set import load_training_problems
+    from pigi_sapien.learning.card import write_card, write_curves
+    from pigi_sapien.learning.checkpoint import save_checkpoint
+    from pigi_sapien.learning.encoders import vocabulary_features
+    from pigi_sapien.learning.model import parameter_count
+    from pigi_sapien.learning.train import train
+
+    images = config.model.objects in ("image", "both")
+    problems, datasets = load_training_problems(config.datasets, config.training.views, images)
+    text = vocabulary_features() if config.model.text == "pretrained" else None
+    result = train(problems, config.model, config.training, text)
+    info = {
+        "command": " ".join(
+            shlex.quote(a) for a in ["pigi", "train", str(args.config), *(x for s in args.set for x in ("--set", s))]
+        ),
+        "config": str(args.config),
+        "datasets": [d.to_json() for d in datasets],
+        "model": config.model.to_json(),
+        "training": config.training.to_json(),
+        "validation": result.validation.to_json(),
+        "best_epoch": result.best_epoch,
+        "stopped": result.stopped,
+        "history": result.history,
+        "seconds": result.seconds,
+        "train_problems": result.train_problems,
+        "validation_problems": result.validation_problems,
+        "pos_weight": result.pos_weight,
+        "parameters": parameter_count(result.model),
+        "code": code_version(),
+    }
+    save_checkpoint(out, result.model, info)
+    card = write_card(out, info)
+    curves = write_curves(out, result.history)
+    print(f"{out}: validation {result.validation.line()} (epoch {result.best_epoch}, {result.seconds / 60:.1f} min)")
+    print(f"model card {card}, curves {curves}")
+    return 0

@@ -1,0 +1,1 @@
+"""PIGINet: tokens, encoders, the model, training and checkpoints (the paper's section 4)."""

@@ -1,0 +1,105 @@
+"""PIGINet's settings: what the model sees (the ablation switches of the paper's Figure 5) and how it
+trains. Frozen, so a checkpoint records exactly the settings it was trained with."""
+
+from dataclasses import asdict, dataclass, fields
+from typing import Any, Literal, get_args
+
+from pigi_sapien.errors import ConfigError
+
+ObjectEmbedding = Literal["image", "name", "both"]
+ValueMode = Literal["all", "none", "no_poses", "no_angles"]
+TextMode = Literal["pretrained", "onehot"]
+
+# Initial literals that say nothing a token does not already carry: the type of an object (its crop and
+# its relations show it), `Pose`/`Position`/`BConf` (the initial `AtPose`/`AtPosition`/`AtBConf` name the
+# same values), `Supported` (`AtPose` with `In`/`On`), and `Containable`/`Stackable` (every food fits every
+# region in these tasks). Dropping them leaves ~30 initial tokens on the two-fridge problems instead of
+# ~100, so truncation to `max_tokens` loses little.
+DROPPED_PREDICATES = (
+    "BConf",
+    "Containable",
+    "Door",
+    "Food",
+    "Fridge",
+    "Graspable",
+    "Pose",
+    "Position",
+    "Space",
+    "Stackable",
+    "Supported",
+    "Table",
+)
+
+
+@dataclass(frozen=True)
+class ModelSettings:
+    width: int = 128  # every embedding and the Transformer's model width
+    layers: int = 3
+    heads: int = 4
+    feedforward: int = 256
+    dropout: float = 0.1
+    max_tokens: int = 32  # plan and goal are kept whole; initial tokens are shuffled, then cut to fit
+    objects: ObjectEmbedding = "both"  # crop features, a random identity embedding per object, or both
+    values: ValueMode = "all"
+    text: TextMode = "pretrained"
+    init: bool = True  # whether initial-state tokens are in the sequence at all
+    dropped_predicates: tuple[str, ...] = DROPPED_PREDICATES
+    identities: int = 64  # size of the identity table for `objects: name|both` (objects per problem at most)
+
+    def __post_init__(self) -> None:
+        _check_choice("objects", self.objects, ObjectEmbedding)
+        _check_choice("values", self.values, ValueMode)
+        _check_choice("text", self.text, TextMode)
+        if self.width % self.heads:
+            raise ConfigError(f"model.width ({self.width}) must be a multiple of model.heads ({self.heads})")
+        for name in ("width", "layers", "heads", "feedforward", "max_tokens", "identities"):
+            if getattr(self, name) < 1:
+                raise ConfigError(f"model.{name} must be at least 1")
+        if not 0 <= self.dropout < 1:
+            raise ConfigError("model.dropout must be in [0, 1)")
+
+    def to_json(self) -> dict[str, Any]:
+        data = asdict(self)
+        data["dropped_predicates"] = list(self.dropped_predicates)
+        return data
+
+    @staticmethod
+    def from_json(data: dict[str, Any]) -> "ModelSettings":
+        known = {f.name for f in fields(ModelSettings)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ConfigError(f"model: unknown setting {unknown[0]!r}")
+        values = dict(data)
+        if "dropped_predicates" in values:
+            values["dropped_predicates"] = tuple(values["dropped_predicates"])
+        return ModelSettings(**values)
+
+
+@dataclass(frozen=True)
+class TrainSettings:
+    epochs: int = 40
+    batch: int = 64
+    learning_rate: float = 3e-4
+    weight_decay: float = 0.01
+    patience: int = 8  # epochs without a better validation AUROC before stopping
+    seed: int = 0
+    validation: float = 0.1  # share of problems (never of skeletons) held out
+    views: int = 4  # crop views cached per object: the original and views-1 augmented ones
+    threads: int = 2  # torch CPU threads: results are deterministic for a seed and a thread count
+
+    def __post_init__(self) -> None:
+        for name in ("epochs", "batch", "patience", "views", "threads"):
+            if getattr(self, name) < 1:
+                raise ConfigError(f"training.{name} must be at least 1")
+        if self.learning_rate <= 0 or self.weight_decay < 0:
+            raise ConfigError("training.learning_rate must be positive and training.weight_decay not negative")
+        if not 0 <= self.validation <= 0.5:
+            raise ConfigError("training.validation must be in [0, 0.5]")
+
+    def to_json(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def _check_choice(name: str, value: str, choices: Any) -> None:
+    if value not in get_args(choices):
+        raise ConfigError(f"model.{name}: {value!r} is not one of {', '.join(get_args(choices))}")

@@ -1,0 +1,149 @@
+"""Training PIGINet: a 9:1 split by problem (never by skeleton), BCE with pos_weight = negatives /
+positives, AdamW, early stopping on validation AUROC, the best epoch's weights kept.
+
+Deterministic for a seed and a thread count on CPU: the split, the example order, the augmented views,
+the initial-token shuffles and the identities all come from generators seeded by `TrainSettings.seed`.
+"""
+
+import copy
+import logging
+import random
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from pigi_sapien.domain.terms import Skeleton
+from pigi_sapien.learning.batch import ProblemInputs, encode_batch
+from pigi_sapien.learning.encoders import IMAGE_FEATURES
+from pigi_sapien.learning.metrics import Metrics, evaluate
+from pigi_sapien.learning.model import PIGINet
+from pigi_sapien.learning.settings import ModelSettings, TrainSettings
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class TrainingProblem:
+    inputs: ProblemInputs
+    skeletons: tuple[Skeleton, ...]
+    labels: tuple[int, ...]
+
+
+@dataclass
+class TrainingResult:
+    model: PIGINet
+    validation: Metrics
+    best_epoch: int
+    history: list[dict[str, Any]] = field(default_factory=list)
+    seconds: float = 0.0
+    stopped: str = ""  # "patience" or "epochs"
+    train_problems: int = 0
+    validation_problems: int = 0
+    pos_weight: float = 1.0
+
+
+def split_problems(
+    problems: Sequence[TrainingProblem], fraction: float, seed: int
+) -> tuple[list[TrainingProblem], list[TrainingProblem]]:
+    """(train, validation): a seeded shuffle of whole problems; at least one problem in each when possible."""
+    order = list(range(len(problems)))
+    random.Random(seed).shuffle(order)
+    held = 0
+    if fraction > 0 and len(problems) > 1:
+        held = min(max(round(len(problems) * fraction), 1), len(problems) - 1)
+    validation = sorted(order[:held])
+    training = sorted(order[held:])
+    return [problems[i] for i in training], [problems[i] for i in validation]
+
+
+def _examples(problems: Sequence[TrainingProblem]) -> list[tuple[ProblemInputs, Skeleton, int]]:
+    return [(p.inputs, s, y) for p in problems for s, y in zip(p.skeletons, p.labels, strict=True)]
+
+
+def predict(model: PIGINet, items: Sequence[tuple[ProblemInputs, Skeleton]], batch: int = 256) -> np.ndarray:
+    """Feasibility probabilities, deterministic (no shuffling, view 0)."""
+    out = []
+    for start in range(0, len(items), batch):
+        encoded = encode_batch(items[start : start + batch], model.settings, model.image_size)
+        out.append(model.probabilities(encoded).numpy())
+    return np.concatenate(out) if out else np.zeros(0)
+
+
+def train(
+    problems: Sequence[TrainingProblem],
+    model_settings: ModelSettings,
+    settings: TrainSettings,
+    text_features: torch.Tensor | None,
+    progress: bool = True,
+) -> TrainingResult:
+    torch.set_num_threads(settings.threads)
+    torch.manual_seed(settings.seed)
+    start = time.perf_counter()
+    training, validation = split_problems(problems, settings.validation, settings.seed)
+    examples = _examples(training)
+    held = _examples(validation)
+    if not examples:
+        raise ValueError("no training examples")
+    positives = sum(y for *_, y in examples)
+    negatives = len(examples) - positives
+    pos_weight = negatives / positives if positives else 1.0
+    model = PIGINet(model_settings, IMAGE_FEATURES, text_features)
+    optimiser = torch.optim.AdamW(model.parameters(), lr=settings.learning_rate, weight_decay=settings.weight_decay)
+    loss_fn = torch.nn.BCEWithLogitsLoss(pos_weight=torch.tensor(pos_weight))
+    rng = random.Random(settings.seed)
+    best: tuple[tuple[float, float], int, dict[str, torch.Tensor]] | None = None
+    history: list[dict[str, Any]] = []
+    stopped = "epochs"
+    bar = tqdm(range(1, settings.epochs + 1), desc="epochs", unit="epoch", disable=not progress)
+    for epoch in bar:
+        t0 = time.perf_counter()
+        model.train()
+        order = list(range(len(examples)))
+        rng.shuffle(order)
+        total, seen = 0.0, 0
+        for at in range(0, len(order), settings.batch):
+            chosen = [examples[i] for i in order[at : at + settings.batch]]
+            batch = encode_batch(
+                [(p, s) for p, s, _ in chosen], model_settings, IMAGE_FEATURES, rng, [y for *_, y in chosen]
+            )
+            assert batch.labels is not None
+            loss = loss_fn(model(batch), batch.labels)
+            optimiser.zero_grad()
+            loss.backward()
+            optimiser.step()
+            total += float(loss.detach()) * batch.size
+            seen += batch.size
+        if held:
+            metrics = evaluate(predict(model, [(p, s) for p, s, _ in held]), np.array([y for *_, y in held]))
+        else:  # nothing held out (a tiny dataset): report the training set
+            metrics = evaluate(predict(model, [(p, s) for p, s, _ in examples]), np.array([y for *_, y in examples]))
+        record = {"epoch": epoch, "train_loss": total / seen, "seconds": time.perf_counter() - t0, **metrics.to_json()}
+        history.append(record)
+        bar.set_postfix(loss=f"{total / seen:.3f}", auroc=f"{metrics.auroc:.3f}", acc=f"{metrics.accuracy:.3f}")
+        log.info("epoch %d: train loss %.4f; validation %s", epoch, total / seen, metrics.line())
+        quality = (metrics.auroc, -metrics.loss)  # AUROC first; ties (1.0 on easy data) go to the lower loss
+        if best is None or quality > best[0]:
+            best = (quality, epoch, copy.deepcopy(model.state_dict()))
+        elif epoch - best[1] >= settings.patience:
+            stopped = "patience"
+            break
+    assert best is not None
+    model.load_state_dict(best[2])
+    model.eval()
+    final = history[best[1] - 1]
+    return TrainingResult(
+        model=model,
+        validation=Metrics(**{k: final[k] for k in Metrics.__dataclass_fields__}),
+        best_epoch=best[1],
+        history=history,
+        seconds=time.perf_counter() - start,
+        stopped=stopped,
+        train_problems=len(training),
+        validation_problems=len(validation),
+        pos_weight=pos_weight,
+    )

@@ -1,0 +1,59 @@
+import torch
+
+from pigi_sapien.domain.terms import Skeleton
+from pigi_sapien.learning.batch import ProblemInputs
+from pigi_sapien.learning.settings import ModelSettings, TrainSettings
+from pigi_sapien.learning.train import TrainingProblem, predict, split_problems, train
+from tests.learning.helpers import problem, skeletons
+
+SETTINGS = ModelSettings(objects="name", text="onehot", width=32, feedforward=64, dropout=0.0)
+
+
+def _rule(door_open: bool, skeleton: Skeleton) -> int:
+    """A geometry-free stand-in for feasibility that needs the later actions: the first position (always
+    `move`) sees them only through the goal and initial tokens."""
+    return int(any(a.name == "pull_open" for a in skeleton.actions))
+
+
+def tiny() -> list[TrainingProblem]:
+    out = []
+    for door_open in (False, True):
+        p = problem(door_open)
+        batch = skeletons(p, 16)
+        out.append(TrainingProblem(ProblemInputs(p), tuple(batch), tuple(_rule(door_open, s) for s in batch)))
+    return out
+
+
+def test_a_tiny_dataset_is_learned_to_near_zero_loss() -> None:
+    problems = tiny()
+    assert {y for p in problems for y in p.labels} == {0, 1}
+    result = train(
+        problems,
+        SETTINGS,
+        TrainSettings(epochs=60, batch=4, learning_rate=1e-3, validation=0.0, patience=60, threads=1),
+        None,
+        progress=False,
+    )
+    items = [(p.inputs, s) for p in problems for s in p.skeletons]
+    labels = [y for p in problems for y in p.labels]
+    probabilities = predict(result.model, items)
+    assert result.validation.accuracy == 1.0
+    assert result.history[-1]["loss"] < 0.05
+    assert all(abs(p - y) < 0.2 for p, y in zip(probabilities, labels, strict=True))
+
+
+def test_training_is_deterministic_for_a_seed() -> None:
+    settings = TrainSettings(epochs=3, validation=0.0, threads=1)
+    a = train(tiny(), SETTINGS, settings, None, progress=False).model.state_dict()
+    b = train(tiny(), SETTINGS, settings, None, progress=False).model.state_dict()
+    assert all(torch.equal(a[k], b[k]) for k in a)
+    c = train(tiny(), SETTINGS, TrainSettings(epochs=3, validation=0.0, threads=1, seed=1), None, progress=False)
+    assert not all(torch.equal(a[k], v) for k, v in c.model.state_dict().items())
+
+
+def test_split_is_by_problem() -> None:
+    problems = tiny() * 10
+    training, validation = split_problems(problems, 0.1, 0)
+    assert len(validation) == 2 and len(training) == 18
+    assert split_problems(problems, 0.1, 0) == (training, validation)
+    assert split_problems(problems, 0.0, 0)[1] == []

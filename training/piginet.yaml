@@ -1,0 +1,26 @@
+# PIGINet on one task's training set (training/README.md). Override any field with --set, e.g.
+#   pigi train training/piginet.yaml --set datasets=[datasets/two_fridge_in/train] \
+#     --set out=checkpoints/two_fridge_in/piginet.pt
+datasets: [datasets/two_fridge_in/train]
+out: checkpoints/two_fridge_in/piginet.pt
+model:
+  width: 128
+  layers: 3
+  heads: 4
+  feedforward: 256
+  dropout: 0.1
+  max_tokens: 32
+  objects: both        # image | name | both
+  values: all          # all | none | no_poses | no_angles
+  text: pretrained     # pretrained | onehot
+  init: true
+training:
+  epochs: 40
+  batch: 64
+  learning_rate: 0.0003
+  weight_decay: 0.01
+  patience: 8
+  seed: 0
+  validation: 0.1
+  views: 4
+  threads: 2
