@@ -9,6 +9,7 @@ PACKAGE_DIR = Path(__file__).resolve().parent
 REPO_DIR = PACKAGE_DIR.parent
 PARTNET_ASSETS_DIR = REPO_DIR / "partnet_assets"
 TASKS_DIR = REPO_DIR / "tasks"
+CHECKPOINTS_DIR = REPO_DIR / "checkpoints"
 
 
 def cache_dir() -> Path:

@@ -90,10 +90,11 @@ def cmd_plan(args: argparse.Namespace) -> int:
         args.skeleton_seconds,
         defaults.skeleton_samples,
         oracle=Path(args.oracle) if args.oracle else None,
+        checkpoint=Path(args.checkpoint) if args.checkpoint else None,
         gif=not args.no_gif,
     )
     config = load_task(Path(args.task))
-    scorer = make_scorer(options)  # a bad --oracle fails here, before the scene is built
+    scorer = make_scorer(options, config.task)  # a bad --oracle or checkpoint fails here, before the scene
     with OutputFolder.open(args.out, "plan") as folder:
         from pigi_sapien.cli.plan import plan_problem, report
 

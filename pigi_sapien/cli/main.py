@@ -24,7 +24,7 @@ from pigi_sapien.cli.commands import (
     cmd_skeletons,
 )
 from pigi_sapien.cli.dataset import cmd_dataset, cmd_generate
-from pigi_sapien.cli.train import cmd_train
+from pigi_sapien.cli.train import cmd_score, cmd_train
 from pigi_sapien.data.settings import BACKENDS, LABEL_MODES, LabelSettings
 from pigi_sapien.errors import PigiError
 from pigi_sapien.planning.registry import PLANNERS, THRESHOLD_RULES, PlannerDefaults
@@ -67,8 +67,16 @@ def build_parser() -> OneLineParser:
     p = sub.add_parser("plan", help="plan a sampled problem with BATCH-SORTED-TAMP and write the solution")
     p.add_argument("task", help="task YAML")
     p.add_argument("--seed", type=seed, default=0)
-    p.add_argument("--planner", choices=PLANNERS, default="baseline")
+    p.add_argument(
+        "--planner",
+        choices=PLANNERS,
+        default="baseline",
+        help="; ".join(f"{p.name}: {p.description}" for p in PLANNERS.values()),
+    )
     p.add_argument("--oracle", default=None, help="for --planner oracle: a solved plan.json of this problem")
+    p.add_argument(
+        "--checkpoint", default=None, help="for pigi, pigi01: a PIGINet checkpoint (default: the shipped one)"
+    )
     p.add_argument("-k", type=positive_int, default=defaults.k, help="skeletons per batch")
     p.add_argument("--timeout", type=positive_seconds, default=defaults.timeout, help="planning seconds in all")
     p.add_argument("--threshold", choices=THRESHOLD_RULES, default=defaults.rule)
@@ -118,6 +126,13 @@ def build_parser() -> OneLineParser:
         "--set", action="append", default=[], metavar="KEY=VALUE", help="override a field, e.g. training.epochs=5"
     )
     p.set_defaults(func=cmd_train)
+
+    p = sub.add_parser("score", help="rank a sampled problem's skeletons by a PIGINet checkpoint")
+    p.add_argument("checkpoint", help="a checkpoint from pigi train, e.g. checkpoints/two_fridge_in/piginet.pt")
+    p.add_argument("task", help="task YAML")
+    p.add_argument("--seed", type=seed, default=0)
+    p.add_argument("-k", type=positive_int, default=defaults.k, help="skeletons to score")
+    p.set_defaults(func=cmd_score)
 
     p = sub.add_parser("prepare", help="build Fetch's derived planning files (cached)")
     p.set_defaults(func=cmd_prepare)

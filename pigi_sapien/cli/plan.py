@@ -36,17 +36,28 @@ class PlanOptions:
     skeleton_seconds: float = _DEFAULTS.skeleton_seconds
     skeleton_samples: int = _DEFAULTS.skeleton_samples
     oracle: Path | None = None  # a plan.json whose solution skeleton the Oracle knows is feasible
+    checkpoint: Path | None = None  # for the learned planners; default: the task's shipped model
     gif: bool = True
 
 
-def make_scorer(options: PlanOptions) -> Scorer:
-    if options.planner == "baseline":
-        return BaselineScorer()
+def make_scorer(options: PlanOptions, task: str) -> Scorer:
+    """The scorer of `options.planner` (a name of `planning.registry.PLANNERS`) for problems of `task`; a
+    missing or bad --oracle or checkpoint fails here, before any scene is built."""
+    spec = PLANNERS.get(options.planner)
+    if spec is None:
+        raise PigiError(f"unknown planner {options.planner!r}; choose from {', '.join(PLANNERS)}")
+    if options.checkpoint is not None and not spec.learned:
+        raise PigiError(f"--checkpoint is for the learned planners, not {options.planner!r}")
+    if spec.learned:
+        from pigi_sapien.learning.scorer import PigiScorer, shipped_checkpoint
+
+        path = options.checkpoint or shipped_checkpoint(task)
+        return PigiScorer.load(path, accept=_DEFAULTS.accept if spec.binary else None)
     if options.planner == "oracle":
         if options.oracle is None:
             raise PigiError("--planner oracle needs --oracle PLAN.json (a solved plan of this problem)")
         return OracleScorer(frozenset({read_solution_skeleton(options.oracle)}))
-    raise PigiError(f"unknown planner {options.planner!r}; choose from {', '.join(PLANNERS)}")
+    return BaselineScorer()
 
 
 def read_solution_skeleton(path: Path) -> tuple[tuple[str, ...], ...]:
@@ -81,7 +92,7 @@ def plan_problem(
 ) -> TampResult[BoundPlan]:
     """Sample the problem, plan it, and write the results into the (staging) folder `out`. `scorer`:
     one the caller already made from `options` (made here otherwise)."""
-    scorer = scorer if scorer is not None else make_scorer(options)
+    scorer = scorer if scorer is not None else make_scorer(options, config.task)
     session = ProblemSession.open(config, seed)
     budget = Budget(options.skeleton_seconds, options.skeleton_samples)
     result = session.plan(scorer, budget, k=options.k, timeout=options.timeout, rule=options.rule)

@@ -29,13 +29,9 @@ def render_scene(config: TaskConfig, seed: int, out: Path) -> dict[str, object]:
     (out / "crops").mkdir()
     for crop in crops:
         Image.fromarray(crop.image).save(out / "crops" / f"{crop.name.replace(':', '__')}.png")
+    ids = built.segment_ids()  # a compartment is air: no segment of its own, its crop is the picture there
     segments = {
-        name: {
-            "ids": ids,
-            "visible_pixels": next(c.visible_pixels for c in crops if c.name == name),
-            "window": next(c.window for c in crops if c.name == name),
-        }
-        for name, ids in built.segment_ids().items()
+        c.name: {"ids": ids.get(c.name, []), "visible_pixels": c.visible_pixels, "window": c.window} for c in crops
     }
     (out / "segments.json").write_text(json.dumps(segments, indent=1) + "\n")
     (out / "spec.json").write_text(spec.to_json() + "\n")

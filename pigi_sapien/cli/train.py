@@ -83,3 +83,31 @@ def cmd_train(args: argparse.Namespace) -> int:
     print(f"{out}: validation {result.validation.line()} (epoch {result.best_epoch}, {result.seconds / 60:.1f} min)")
     print(f"model card {card}, curves {curves}")
     return 0
+
+
+def cmd_score(args: argparse.Namespace) -> int:
+    """`pigi score CHECKPOINT TASK --seed N`: a sampled problem's first k skeletons ranked by PIGINet."""
+    import time
+
+    from pigi_sapien.config.task import load_task
+    from pigi_sapien.data.images import SpecScene
+    from pigi_sapien.domain.extract import problem_from_spec
+    from pigi_sapien.learning.scorer import PigiScorer
+    from pigi_sapien.planning.forbid_search import ForbidSearch
+    from pigi_sapien.world.realise import realise
+
+    scorer = PigiScorer.load(Path(args.checkpoint))  # a bad checkpoint fails here, before the scene
+    config = load_task(Path(args.task))
+    spec = realise(config, args.seed).spec
+    problem = problem_from_spec(spec)
+    skeletons = ForbidSearch(problem).next_batch(args.k)
+    start = time.perf_counter()
+    bound = scorer.with_scene(SpecScene(spec.to_json()))
+    assert isinstance(bound, PigiScorer)
+    scores = bound.probabilities(problem, skeletons)
+    seconds = time.perf_counter() - start
+    print(f"problem {problem.name}: goal {' & '.join(str(g) for g in problem.goal)}; {len(skeletons)} skeletons")
+    for rank, i in enumerate(sorted(range(len(skeletons)), key=lambda i: (-scores[i], i)), 1):
+        print(f"{rank:4d}  {scores[i]:.3f}  [{len(skeletons[i]):2d}]  {skeletons[i].compact}")
+    print(f"scored in {seconds:.2f} s (crops rendered and encoded on first use)")
+    return 0

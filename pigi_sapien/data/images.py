@@ -22,6 +22,24 @@ class ProblemImages:
     folder: Path
     scene: Path
     crops: dict[str, Path]  # object name -> crop PNG
+    windows: dict[str, tuple[float, float, float, float]]  # object name -> crop window / picture size (0..1)
+
+
+@dataclass(frozen=True)
+class SpecScene:
+    """A scene as a learned scorer sees it (`planning.scorers.SceneView`): its crops, rendered on first use."""
+
+    spec_json: str
+
+    @property
+    def key(self) -> str:
+        return images_folder(self.spec_json).name
+
+    def crops(self) -> dict[str, Path]:
+        return problem_images(self.spec_json).crops
+
+    def windows(self) -> dict[str, tuple[float, float, float, float]]:
+        return problem_images(self.spec_json).windows
 
 
 def images_folder(spec_json: str) -> Path:
@@ -33,9 +51,19 @@ def problem_images(spec_json: str) -> ProblemImages:
     folder = images_folder(spec_json)
     if not (folder / "segments.json").is_file():
         _render(spec_json, folder)
+    from PIL import Image
+
     segments = json.loads((folder / "segments.json").read_text())
     crops = {name: folder / "crops" / f"{name.replace(':', '__')}.png" for name in segments}
-    return ProblemImages(folder, folder / "scene.png", crops)
+    with Image.open(folder / "scene.png") as picture:
+        w, h = picture.size
+    windows = {name: _normalised(s["window"], w, h) for name, s in segments.items()}
+    return ProblemImages(folder, folder / "scene.png", crops, windows)
+
+
+def _normalised(window: list[int], w: int, h: int) -> tuple[float, float, float, float]:
+    u0, v0, u1, v1 = window
+    return (u0 / w, v0 / h, u1 / w, v1 / h)
 
 
 def _render(spec_json: str, folder: Path) -> None:

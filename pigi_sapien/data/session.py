@@ -9,12 +9,13 @@ scripts share (scene, symbolic problem, refinement context, the planner's budget
 from dataclasses import dataclass
 
 from pigi_sapien.config.task import TaskConfig
+from pigi_sapien.data.images import SpecScene
 from pigi_sapien.domain.extract import problem_from_spec
 from pigi_sapien.domain.problem import Problem
 from pigi_sapien.motion.context import Context
 from pigi_sapien.motion.refine import BoundPlan, Budget, refiner
 from pigi_sapien.planning.registry import PlannerDefaults
-from pigi_sapien.planning.scorers import Scorer, ThresholdRule
+from pigi_sapien.planning.scorers import SceneScorer, Scorer, ThresholdRule
 from pigi_sapien.planning.tamp import TampResult, batch_sorted_tamp
 from pigi_sapien.world.realise import Realised, realise
 from pigi_sapien.world.spec import SceneSpec
@@ -46,6 +47,10 @@ class ProblemSession:
     def spec(self) -> SceneSpec:
         return self.realised.spec
 
+    @property
+    def scene_view(self) -> SpecScene:
+        return SpecScene(self.spec.to_json())
+
     def plan(
         self,
         scorer: Scorer,
@@ -55,6 +60,9 @@ class ProblemSession:
         rule: ThresholdRule = DEFAULTS.rule,
         share_prefixes: bool = True,
     ) -> TampResult[BoundPlan]:
-        """BATCH-SORTED-TAMP on this problem with SAMPLE-PLAN as its refine step."""
+        """BATCH-SORTED-TAMP on this problem with SAMPLE-PLAN as its refine step. A scorer that looks at the
+        scene (PIGI) is bound to this one's crops first."""
+        if isinstance(scorer, SceneScorer):
+            scorer = scorer.with_scene(self.scene_view)
         refine = refiner(self.ctx, self.problem, budget or planner_budget(), share_prefixes)
         return batch_sorted_tamp(self.problem, scorer, refine, k=k, timeout=timeout, rule=rule)

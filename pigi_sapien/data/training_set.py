@@ -33,7 +33,7 @@ class DatasetInfo:
 def problem_inputs(problem: Problem, spec_json: str, views: int) -> ProblemInputs:
     """A problem with its crops' features (rendered and encoded on first use, then read from the cache)."""
     images = problem_images(spec_json)
-    return ProblemInputs(problem, crop_features(images.folder.name, images.crops, views))
+    return ProblemInputs(problem, crop_features(images.folder.name, images.crops, views), images.windows)
 
 
 def load_training_problems(

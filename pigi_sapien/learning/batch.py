@@ -7,7 +7,7 @@ Padding indices point at an all-zero row.
 """
 
 import random
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,16 +26,21 @@ PAD_PART = 3  # `part` of padding positions (plan, goal, init are 0, 1, 2)
 @dataclass(frozen=True)
 class ProblemInputs:
     """A problem and its objects' crop features: object name -> (views, feature size) array, view 0 the
-    unaugmented crop. `features` may be None for models that do not look at images."""
+    unaugmented crop, and where each crop sits in the scene picture (u0, v0, u1, v1, each 0..1). Both may
+    be None for models that do not look at images."""
 
     problem: Problem
     features: dict[str, np.ndarray] | None = None
+    windows: Mapping[str, tuple[float, float, float, float]] | None = None
 
 
 @dataclass
 class Batch:
     image_features: torch.Tensor  # (objects, F) float
     identities: torch.Tensor  # (objects,) long: identity-table rows
+    parents: torch.Tensor  # (objects,) long: the identity row of the object's parent (a door's fridge), or
+    # `identities` (one past the table) for objects without a parent
+    windows: torch.Tensor  # (objects, 4) float: the crop's place in the picture
     value_vectors: torch.Tensor  # (values, VECTOR_SIZE) float; zero rows for free kinds
     value_free: torch.Tensor  # (values,) long: free kind index, -1 for known values
     words: torch.Tensor  # (B, T) long: vocabulary index of each token's word
@@ -63,6 +68,8 @@ def encode_batch(
     object_rows: dict[tuple[int, str], int] = {}
     image_rows: list[np.ndarray] = []
     identity_rows: list[int] = []
+    parent_rows: list[int] = []
+    window_rows: list[tuple[float, float, float, float]] = []
     value_rows: dict[tuple[int, str], int] = {}
     vectors: list[np.ndarray] = []
     free: list[int] = []
@@ -91,6 +98,9 @@ def encode_batch(
                     object_rows[(key, name)] = len(image_rows)
                     image_rows.append(_features(inputs, name, feature_size, rng))
                     identity_rows.append(identity_of[key][name])
+                    parent = inputs.problem.object(name).parent
+                    parent_rows.append(identity_of[key][parent] if parent is not None else settings.identities)
+                    window_rows.append(inputs.windows[name] if inputs.windows is not None else (0.0, 0.0, 0.0, 0.0))
                 row.append(("o", object_rows[(key, name)], name))
             for symbol in token.values:
                 vkey = (-1, value_kind(symbol)) if is_free(symbol) else (key, symbol)
@@ -119,6 +129,8 @@ def encode_batch(
             np.stack(image_rows) if image_rows else np.zeros((0, feature_size), np.float32)
         ),
         identities=torch.tensor(identity_rows, dtype=torch.long),
+        parents=torch.tensor(parent_rows, dtype=torch.long),
+        windows=torch.tensor(window_rows, dtype=torch.float32).reshape(-1, 4),
         value_vectors=torch.from_numpy(np.stack(vectors) if vectors else np.zeros((0, VECTOR_SIZE), np.float32)),
         value_free=torch.tensor(free, dtype=torch.long),
         words=torch.from_numpy(words),

@@ -4,7 +4,8 @@ Each token is the average of its elements' embeddings (its word, its objects, it
 positional encoding: sinusoidal by index for actions, one learned vector shared by all goal tokens and
 another shared by all initial tokens. A Transformer encoder reads plan, goal, init in that order with
 full attention, except that an action cannot attend to later actions; the first position's output
-through Linear and Sigmoid is the probability that the skeleton can be refined.
+through Linear and Sigmoid is the probability that the skeleton can be refined (`readout: last_action`
+reads the last action's output instead, which the mask lets see the whole plan).
 """
 
 import torch
@@ -48,6 +49,8 @@ class PIGINet(nn.Module):
             nn.Linear(image_size, 2 * width), nn.ReLU(), nn.Linear(2 * width, width), nn.ReLU(), nn.Linear(width, width)
         )
         self.identity = nn.Embedding(settings.identities, width)
+        self.parent = nn.Embedding(settings.identities + 1, width)  # the last row: no parent
+        self.place = nn.Linear(4, width)
         self.value = nn.Sequential(nn.Linear(VECTOR_SIZE, width), nn.ReLU())
         self.free = nn.Embedding(len(VALUE_KINDS), width)
         if settings.text == "pretrained":
@@ -67,7 +70,7 @@ class PIGINet(nn.Module):
         self.head = nn.Linear(width, 1)
         # Embedding tables start small, like the learned positions: N(0, 1) rows would be ~sqrt(width) long
         # and drown the crop, value and word embeddings they are added to.
-        for table in (self.identity, self.free):
+        for table in (self.identity, self.parent, self.free):
             nn.init.normal_(table.weight, std=0.02)
 
     def element_table(self, batch: Batch) -> torch.Tensor:
@@ -76,8 +79,12 @@ class PIGINet(nn.Module):
         objects = torch.zeros(batch.identities.shape[0], width)
         if self.settings.objects in ("image", "both") and len(batch.identities):
             objects = objects + self.image_mlp(batch.image_features)
+            if self.settings.places:
+                objects = objects + self.place(batch.windows)
         if self.settings.objects in ("name", "both") and len(batch.identities):
             objects = objects + self.identity(batch.identities)
+            if self.settings.parents:
+                objects = objects + self.parent(batch.parents)
         values = torch.zeros(batch.value_free.shape[0], width)
         if len(batch.value_free):
             known = self.value(batch.value_vectors)
@@ -102,7 +109,12 @@ class PIGINet(nn.Module):
         x = self.embed(batch)
         blocked = attention_block(batch.part, batch.position).repeat_interleave(self.settings.heads, dim=0)
         x = self.encoder(x, mask=blocked, src_key_padding_mask=batch.part == PAD_PART)
-        return self.head(x[:, 0]).squeeze(-1)
+        if self.settings.readout == "first":
+            read = x[:, 0]
+        else:  # the last action token: plan tokens come first, so it sits at (plan length - 1)
+            last = (batch.part == PLAN).sum(dim=1) - 1
+            read = x[torch.arange(x.shape[0]), last]
+        return self.head(read).squeeze(-1)
 
     @torch.no_grad()
     def probabilities(self, batch: Batch) -> torch.Tensor:

@@ -9,6 +9,7 @@ from pigi_sapien.errors import ConfigError
 ObjectEmbedding = Literal["image", "name", "both"]
 ValueMode = Literal["all", "none", "no_poses", "no_angles"]
 TextMode = Literal["pretrained", "onehot"]
+Readout = Literal["first", "last_action"]
 
 # Initial literals that say nothing a token does not already carry: the type of an object (its crop and
 # its relations show it), `Pose`/`Position`/`BConf` (the initial `AtPose`/`AtPosition`/`AtBConf` name the
@@ -45,11 +46,22 @@ class ModelSettings:
     init: bool = True  # whether initial-state tokens are in the sequence at all
     dropped_predicates: tuple[str, ...] = DROPPED_PREDICATES
     identities: int = 64  # size of the identity table for `objects: name|both` (objects per problem at most)
+    # Which output position is read: the paper's first position (the first action, which sees the later
+    # actions only through the goal and initial tokens), or the last action's, which the causal mask lets
+    # see the whole plan.
+    readout: Readout = "first"
+    # With crop features (`objects: image|both`): add where the crop sits in the scene picture, so that a
+    # door and the compartment behind it can be matched by place (a crop alone has lost it).
+    places: bool = True
+    # With identities (`objects: name|both`): a part's embedding (a door, a compartment) also carries its
+    # parent's identity (its fridge), which `IsJoint`/`IsSpaceOf` state anyway, so parts of one fridge match.
+    parents: bool = True
 
     def __post_init__(self) -> None:
         _check_choice("objects", self.objects, ObjectEmbedding)
         _check_choice("values", self.values, ValueMode)
         _check_choice("text", self.text, TextMode)
+        _check_choice("readout", self.readout, Readout)
         if self.width % self.heads:
             raise ConfigError(f"model.width ({self.width}) must be a multiple of model.heads ({self.heads})")
         for name in ("width", "layers", "heads", "feedforward", "max_tokens", "identities"):

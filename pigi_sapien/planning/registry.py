@@ -9,7 +9,27 @@ from typing import get_args
 
 from pigi_sapien.planning.scorers import ThresholdRule
 
-PLANNERS = ("baseline", "oracle")
+
+@dataclass(frozen=True)
+class PlannerSpec:
+    name: str
+    description: str
+    learned: bool = False  # scores with a PIGINet checkpoint
+    binary: bool = False  # PIGI-0/1: accept a skeleton when its score reaches `PlannerDefaults.accept`
+
+
+# Every planner variant by name (the paper's section 6): `--planner`, its help, the evaluation read this.
+PLANNERS: dict[str, PlannerSpec] = {
+    p.name: p
+    for p in (
+        PlannerSpec("baseline", "every skeleton scores 1: refine in ascending plan length"),
+        PlannerSpec("oracle", "refine only the skeleton a solved plan.json bound (--oracle)"),
+        PlannerSpec("pigi", "sort by PIGINet's score; the threshold rule drops low scores", learned=True),
+        PlannerSpec(
+            "pigi01", "accept what PIGINet scores >= the accept threshold; ascending length", learned=True, binary=True
+        ),
+    )
+}
 THRESHOLD_RULES: tuple[str, ...] = get_args(ThresholdRule)
 
 
@@ -21,3 +41,4 @@ class PlannerDefaults:
     skeleton_seconds: float = 40.0  # refinement time cap per skeleton (a safety net)
     skeleton_samples: int = 150  # binder samples per skeleton
     max_length: int = 30  # longest skeleton, in actions
+    accept: float = 0.5  # PIGI-0/1's threshold

@@ -1,12 +1,17 @@
 """Feasibility scorers f(I, pi, G) -> [0, 1] behind one interface, and the threshold rules that use them.
 
 Baseline scores every skeleton 1 (so refinement goes in ascending plan length); Oracle scores 1 only the
-skeleton logged feasible offline. PIGI (the learned model) plugs in here with the model issue.
+skeleton logged feasible offline; PIGI (`learning.scorer`) scores with the learned model.
+
+A learned scorer also needs to see the scene: a `SceneScorer` is handed a `SceneView` (a key for the
+scene's content and its objects' crop images, as files) before it scores that scene's problem. The view
+is a protocol of plain paths, so this layer stays free of geometry and rendering.
 """
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Literal, Protocol
+from pathlib import Path
+from typing import Literal, Protocol, runtime_checkable
 
 from pigi_sapien.domain.problem import Problem
 from pigi_sapien.domain.terms import Skeleton
@@ -17,6 +22,31 @@ class Scorer(Protocol):
     def name(self) -> str: ...
 
     def score(self, problem: Problem, skeletons: Sequence[Skeleton]) -> list[float]: ...
+
+
+class SceneView(Protocol):
+    @property
+    def key(self) -> str:
+        """A content hash of what the crops are rendered from: equal keys, equal crops."""
+        ...
+
+    def crops(self) -> Mapping[str, Path]:
+        """Object name -> its crop image (rendered on first use)."""
+        ...
+
+    def windows(self) -> Mapping[str, tuple[float, float, float, float]]:
+        """Object name -> where its crop sits in the scene picture (u0, v0, u1, v1 over its width, height)."""
+        ...
+
+
+@runtime_checkable
+class SceneScorer(Protocol):
+    """A scorer that must see the scene: `with_scene` gives one bound to a problem's scene."""
+
+    @property
+    def name(self) -> str: ...
+
+    def with_scene(self, scene: SceneView) -> Scorer: ...
 
 
 @dataclass(frozen=True)

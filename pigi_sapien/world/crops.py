@@ -122,6 +122,7 @@ def space_crops(built: BuiltScene, picture: Picture, size: int) -> list[Crop]:
     for obj in built.spec.objects:
         if obj.kind != "fridge":
             continue
+        fridge_ids = [e.per_scene_id for n, v in built.segments.items() if n.split(":")[0] == obj.name for e in v]
         root = to_sapien(obj.pose).to_transformation_matrix()
         for space in object_geometry(obj).spaces:
             corners = box_corners(np.array(space.box.lo), np.array(space.box.hi)) @ root[:3, :3].T + root[:3, 3]
@@ -134,7 +135,8 @@ def space_crops(built: BuiltScene, picture: Picture, size: int) -> list[Crop]:
             u0, v0, u1, v1 = window
             patch = picture.rgb[v0:v1, u0:u1].astype(np.uint8)
             image = np.asarray(Image.fromarray(patch).resize((size, size), Image.Resampling.BILINEAR))
-            crops.append(Crop(f"{obj.name}:{space.name}", image, (u1 - u0) * (v1 - v0), window))
+            shown = int(np.isin(picture.segmentation[v0:v1, u0:u1], fridge_ids).sum())  # the fridge's pixels there
+            crops.append(Crop(f"{obj.name}:{space.name}", image, shown, window))
     return crops
 
 

@@ -71,3 +71,25 @@ def test_a_file_of_the_users_at_out_is_left_alone(tmp_path: Path) -> None:
         assert done.returncode == 2 and "not replacing it" in done.stderr
         assert user.read_text() == "my notes\n"
         user.unlink()
+
+
+@pytest.mark.parametrize("damage", ["truncated", "foreign"])
+def test_a_bad_checkpoint_stops_plan_and_score_in_one_line(tmp_path: Path, damage: str) -> None:
+    bad = tmp_path / "bad.pt"
+    bad.write_bytes(b"PK\x03\x04 half a zip" if damage == "truncated" else b"{}")
+    task = str(REPO / "tasks" / "two_fridge_pick.yaml")
+    out = tmp_path / "plan"
+    for args in (
+        ("plan", task, "--planner", "pigi", "--checkpoint", str(bad), "--out", str(out)),
+        ("score", str(bad), task),
+    ):
+        done = pigi(*args)
+        assert done.returncode == 2, done.stderr
+        assert len(done.stderr.strip().splitlines()) == 1 and str(bad) in done.stderr
+        assert "Traceback" not in done.stderr and not out.exists()
+
+
+def test_checkpoint_is_only_for_learned_planners(tmp_path: Path) -> None:
+    task = str(REPO / "tasks" / "two_fridge_pick.yaml")
+    done = pigi("plan", task, "--checkpoint", str(tmp_path / "m.pt"), "--out", str(tmp_path / "plan"))
+    assert done.returncode == 2 and "--checkpoint is for the learned planners" in done.stderr

@@ -3,7 +3,7 @@ import random
 import numpy as np
 import torch
 
-from pigi_sapien.learning.batch import PAD_PART, encode_batch
+from pigi_sapien.learning.batch import PAD_PART, ProblemInputs, encode_batch
 from pigi_sapien.learning.settings import ModelSettings
 from pigi_sapien.learning.tokens import tokenize
 from tests.learning.helpers import inputs, problem, skeletons
@@ -37,3 +37,22 @@ def test_scoring_uses_view_zero_and_object_order() -> None:
     assert set(batch.identities.tolist()) <= set(range(len(names)))
     drawn = encode_batch([(source, skeletons(p)[0])], ModelSettings(), 16, random.Random(1))
     assert not torch.equal(drawn.identities, batch.identities)
+
+
+def test_parts_carry_their_parents_identity_and_crops_their_place() -> None:
+    p = problem()
+    windows = {o.name: (0.1, 0.2, 0.3, 0.4) for o in p.objects}
+    source = ProblemInputs(p, inputs(p).features, windows)
+    settings = ModelSettings(max_tokens=64)
+    batch = encode_batch([(source, s) for s in skeletons(p)], settings, 16)
+    rows = {}
+    for s in skeletons(p):
+        for t in tokenize(p, s, settings):
+            rows.update(dict.fromkeys(t.objects))
+    identity = dict(zip([o.name for o in p.objects], range(len(p.objects)), strict=False))
+    assert set(batch.identities.tolist()) == {identity[n] for n in rows}
+    for row, parent in zip(batch.identities.tolist(), batch.parents.tolist(), strict=True):
+        name = p.objects[row].name
+        expected = identity[p.object(name).parent] if p.object(name).parent else settings.identities  # type: ignore[index]
+        assert parent == expected
+    assert torch.allclose(batch.windows, torch.tensor([0.1, 0.2, 0.3, 0.4]).expand_as(batch.windows))

@@ -94,3 +94,34 @@ def test_text_switch_selects_the_word_features() -> None:
     features = torch.randn(onehot.text_features.shape[0], 8)
     pretrained = PIGINet(ModelSettings(text="pretrained"), 16, features)
     assert torch.equal(pretrained.text_features, features)
+
+
+def test_last_action_readout_sees_the_whole_plan_in_one_layer() -> None:
+    p = problem()
+    source = inputs(p)
+    s = next(s for s in skeletons(p) if len(s) >= 4 and s.actions[-1].name == "place")
+    changed = _with_later_action_changed(s)
+    one = model(layers=1, readout="last_action")
+    assert score(one, source, s) != score(one, source, changed)
+    shorter = Skeleton(s.actions[:-2])  # and it reads each sequence's own last action, whatever the padding
+    batch = encode_batch([(source, s), (source, shorter)], one.settings, 16)
+    alone = encode_batch([(source, shorter)], one.settings, 16)
+    assert torch.allclose(one.probabilities(batch)[1], one.probabilities(alone)[0], atol=1e-6)
+
+
+def test_place_and_parent_switches_change_only_their_part() -> None:
+    p = problem()
+    s = skeletons(p)[3]
+    here = {o.name: (0.1, 0.1, 0.2, 0.2) for o in p.objects}
+    there = {o.name: (0.6, 0.5, 0.9, 0.8) for o in p.objects}
+    features = inputs(p).features
+    for places in (True, False):
+        net = model(objects="image", places=places)
+        moved = score(net, ProblemInputs(p, features, here), s) != score(net, ProblemInputs(p, features, there), s)
+        assert moved == places
+    for parents in (True, False):
+        net = model(objects="name", parents=parents)
+        batch = encode_batch([(inputs(p), s)], net.settings, 16)
+        before = net.probabilities(batch)
+        batch.parents = torch.full_like(batch.parents, net.settings.identities)
+        assert bool(torch.equal(before, net.probabilities(batch))) != parents

@@ -1,0 +1,87 @@
+"""PIGINet as a planning-layer scorer (`planning.scorers.SceneScorer`): PIGI sorts by the model's score,
+PIGI-0/1 accepts what scores at least a threshold. The scene's crops are encoded once per scene (and
+cached on disk by content), so later batches of one problem cost the Transformer alone.
+
+    scorer = PigiScorer.load(path)                 # a bad checkpoint fails here, in one line
+    scores = scorer.with_scene(view).score(problem, skeletons)
+"""
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from pigi_sapien.domain.problem import Problem
+from pigi_sapien.domain.terms import Skeleton
+from pigi_sapien.errors import PigiError
+from pigi_sapien.learning.batch import ProblemInputs
+from pigi_sapien.learning.checkpoint import Checkpoint, load_checkpoint
+from pigi_sapien.learning.features import crop_features
+from pigi_sapien.learning.train import predict
+from pigi_sapien.paths import CHECKPOINTS_DIR
+from pigi_sapien.planning.scorers import SceneView, Scorer
+
+SPLIT_SUFFIXES = ("_real", "_heldout", "_stapler")
+ALL_TASKS = "all"
+
+
+@lru_cache(maxsize=8)
+def _cached(path: str, stamp: int) -> Checkpoint:
+    return load_checkpoint(Path(path))
+
+
+def cached_checkpoint(path: Path) -> Checkpoint:
+    """A checkpoint loaded once per process (reloaded when the file changes)."""
+    return _cached(str(path.resolve()), path.stat().st_mtime_ns if path.is_file() else 0)
+
+
+def shipped_checkpoint(task: str) -> Path:
+    """The shipped model for a task: `checkpoints/TASK/piginet.pt`; a split (`two_fridge_in_real`) uses its
+    task's model; otherwise PIGI-all (`checkpoints/all/piginet.pt`)."""
+    base = task
+    for suffix in SPLIT_SUFFIXES:
+        base = base.removesuffix(suffix)
+    for name in (task, base, ALL_TASKS):
+        path = CHECKPOINTS_DIR / name / "piginet.pt"
+        if path.is_file():
+            return path
+    raise PigiError(f"no shipped PIGINet checkpoint for task {task!r} under {CHECKPOINTS_DIR}; give --checkpoint")
+
+
+@dataclass
+class PigiScorer:
+    checkpoint: Checkpoint
+    accept: float | None = None  # PIGI-0/1: 1 at or above it, 0 below; None: the probability itself
+    scene: SceneView | None = None
+    name: str = "pigi"
+    _inputs: dict[str, ProblemInputs] = field(default_factory=dict, repr=False)
+
+    @staticmethod
+    def load(path: Path, accept: float | None = None) -> "PigiScorer":
+        return PigiScorer(cached_checkpoint(path), accept, name="pigi01" if accept is not None else "pigi")
+
+    def with_scene(self, scene: SceneView) -> Scorer:
+        return replace(self, scene=scene, _inputs={})
+
+    def inputs(self, problem: Problem) -> ProblemInputs:
+        if problem.name not in self._inputs:
+            features, windows = None, None
+            if self.checkpoint.settings.objects != "name":
+                if self.scene is None:
+                    raise PigiError("PIGINet looks at the scene's crops: bind the scorer to a scene first")
+                features = crop_features(self.scene.key, self.scene.crops(), 1)
+                windows = dict(self.scene.windows())
+            self._inputs[problem.name] = ProblemInputs(problem, features, windows)
+        return self._inputs[problem.name]
+
+    def probabilities(self, problem: Problem, skeletons: Sequence[Skeleton]) -> np.ndarray:
+        inputs = self.inputs(problem)
+        return predict(self.checkpoint.model, [(inputs, s) for s in skeletons])
+
+    def score(self, problem: Problem, skeletons: Sequence[Skeleton]) -> list[float]:
+        p = self.probabilities(problem, skeletons)
+        if self.accept is not None:
+            return [1.0 if x >= self.accept else 0.0 for x in p]
+        return [float(x) for x in p]
