@@ -30,13 +30,17 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
-    """Render the default two_fridge_in scene, then plan it with the Baseline planner: OUT/scene, OUT/plan."""
-    from pigi_sapien.cli.plan import PlanOptions
+    """Render the default two_fridge_in scene, then plan it (PIGI with the shipped model by default):
+    OUT/scene, OUT/plan."""
+    from pigi_sapien.cli.plan import PlanOptions, make_scorer
     from pigi_sapien.config.task import load_task
 
     config = load_task(DEMO_TASK)
-    options = PlanOptions(timeout=args.timeout)
-    with OutputFolder.open(args.out if args.out is not None else REPO_DIR / "outputs" / "demo", "demo") as folder:
+    options = PlanOptions(planner=args.planner, timeout=args.timeout)
+    out = args.out if args.out is not None else REPO_DIR / "outputs" / "demo"
+    check_target(out)
+    scorer = make_scorer(options, config.task)  # a missing checkpoint fails here, before the output is made
+    with OutputFolder.open(out, "demo") as folder:
         from pigi_sapien.cli.plan import plan_problem, report
         from pigi_sapien.cli.render import render_scene
 
@@ -44,7 +48,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
         summary = render_scene(config, args.seed, folder.staging / "scene")
         print(f"rendered {summary['crops']} crops of {DEMO_TASK.name} seed {args.seed}; goal {summary['goal']}")
         (folder.staging / "plan").mkdir()
-        result = plan_problem(config, args.seed, options, folder.staging / "plan")
+        result = plan_problem(config, args.seed, options, folder.staging / "plan", scorer)
         folder.commit()
     report(result, folder.path)
     return 0 if result.plan is not None else 1
@@ -94,6 +98,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
         gif=not args.no_gif,
     )
     config = load_task(Path(args.task))
+    check_target(args.out)
     scorer = make_scorer(options, config.task)  # a bad --oracle or checkpoint fails here, before the scene
     with OutputFolder.open(args.out, "plan") as folder:
         from pigi_sapien.cli.plan import plan_problem, report

@@ -107,6 +107,7 @@ def report(result: TampResult[BoundPlan], out: Path) -> None:
         f"scoring {result.scoring_seconds:.2f} s, refinement {result.refine_seconds:.1f} s); "
         f"skeletons found {result.skeletons_found}, refined {len(result.attempts)}, "
         f"false positives {result.false_positives}"
+        + (f", skipped {result.skipped} (found before the solution, not refined)" if result.plan is not None else "")
     )
     for attempt in result.attempts:
         mark = "ok " if attempt.feasible else "-- "

@@ -79,7 +79,7 @@ def cmd_train(args: argparse.Namespace) -> int:
     }
     save_checkpoint(out, result.model, info)
     card = write_card(out, info)
-    curves = write_curves(out, result.history)
+    curves = write_curves(out, result.history, result.best_epoch)
     print(f"{out}: validation {result.validation.line()} (epoch {result.best_epoch}, {result.seconds / 60:.1f} min)")
     print(f"model card {card}, curves {curves}")
     return 0

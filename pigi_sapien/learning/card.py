@@ -86,7 +86,7 @@ Training took {info["seconds"] / 60:.1f} minutes on {info["training"]["threads"]
     return path
 
 
-def write_curves(checkpoint: Path, history: list[dict[str, Any]]) -> Path:
+def write_curves(checkpoint: Path, history: list[dict[str, Any]], best_epoch: int | None = None) -> Path:
     import io
 
     import matplotlib
@@ -105,6 +105,10 @@ def write_curves(checkpoint: Path, history: list[dict[str, Any]]) -> Path:
         right.plot(epochs, [h[key] for h in history], label=f"validation {key}")
     right.set_xlabel("epoch")
     right.set_ylim(0, 1)
+    if best_epoch is not None:
+        for axis in (left, right):
+            axis.axvline(best_epoch, color="grey", linestyle=":", label=None)
+        right.annotate(f"kept: epoch {best_epoch}", (best_epoch, 0.05), color="grey")
     right.legend(loc="lower right")
     fig.suptitle(checkpoint.name)
     fig.tight_layout()

@@ -36,6 +36,14 @@ class TampResult(Generic[Plan]):
     scoring_seconds: float = 0.0
     refine_seconds: float = 0.0
     status: str = ""  # "solved", "timeout", "exhausted"
+    solution_rank: int | None = None  # the bound skeleton's place in FORBID-SEARCH order (0: the first found)
+
+    @property
+    def skipped(self) -> int:
+        """Skeletons found before the solution, in search order (Baseline's order), that were not refined."""
+        if self.solution_rank is None:
+            return 0
+        return self.solution_rank - (len(self.attempts) - 1)
 
     @property
     def total_seconds(self) -> float:
@@ -83,6 +91,7 @@ def batch_sorted_tamp(
             result.status = "exhausted"
             return result
         result.batches += 1
+        offset = result.skeletons_found
         result.skeletons_found += len(batch)
         t0 = time.perf_counter()
         scores = scorer.score(problem, batch)
@@ -106,6 +115,7 @@ def batch_sorted_tamp(
             if plan is not None:
                 result.plan = plan
                 result.status = "solved"
+                result.solution_rank = offset + index
                 return result
     result.status = "timeout"
     return result

@@ -25,6 +25,7 @@ def test_baseline_refines_in_ascending_length_until_one_binds() -> None:
     assert [len(s) for s in seen] == [2, 4]
     assert result.false_positives == 1
     assert result.attempts[0].reason == "collision with fridge1:door1"
+    assert result.solution_rank == 1 and result.skipped == 0
 
 
 def test_oracle_refines_only_the_feasible_skeleton() -> None:
@@ -38,6 +39,8 @@ def test_oracle_refines_only_the_feasible_skeleton() -> None:
 
     result = batch_sorted_tamp(problem, OracleScorer(frozenset({target.tuples})), refine, k=5, timeout=10)
     assert seen == [target] and result.false_positives == 0
+    order = [s for s in ForbidSearch(problem).next_batch(20)]
+    assert result.solution_rank == order.index(target) and result.skipped == order.index(target)
 
 
 def test_exhausted_and_timeout() -> None:
