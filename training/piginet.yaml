@@ -14,6 +14,9 @@ model:
   values: all          # all | none | no_poses | no_angles
   text: pretrained     # pretrained | onehot
   init: true
+  readout: last_action # last_action | first (the paper's first position)
+  places: true         # crops' places in the picture
+  parents: true        # parts carry their fridge's identity
 training:
   epochs: 40
   batch: 64

@@ -42,9 +42,9 @@ def test_first_position_sees_later_actions_only_through_goal_and_init() -> None:
     source = inputs(p)
     s = next(s for s in skeletons(p) if len(s) >= 4 and s.actions[-1].name == "place")
     changed = _with_later_action_changed(s)
-    one = model(layers=1)
+    one = model(layers=1, readout="first")
     assert score(one, source, s) == score(one, source, changed)  # one layer: action 0 attends to no later action
-    two = model(layers=2)
+    two = model(layers=2, readout="first")
     assert score(two, source, s) != score(two, source, changed)  # two: goal/init tokens carry it forward
 
 
