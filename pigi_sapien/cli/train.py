@@ -67,6 +67,7 @@ def cmd_train(args: argparse.Namespace) -> int:
         "model": config.model.to_json(),
         "training": config.training.to_json(),
         "validation": result.validation.to_json(),
+        "validation_certain": result.validation_certain.to_json() if result.validation_certain else None,
         "best_epoch": result.best_epoch,
         "stopped": result.stopped,
         "history": result.history,

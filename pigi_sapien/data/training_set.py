@@ -53,7 +53,9 @@ def load_training_problems(
             problem = Problem.from_json(record.problem_json)
             inputs = problem_inputs(problem, record.spec_json, views) if images else ProblemInputs(problem, None)
             labels = tuple(label.label for label in record.labels)
-            out.append(TrainingProblem(inputs, tuple(label.skeleton for label in record.labels), labels))
+            plans = tuple(label.skeleton for label in record.labels)
+            certainties = tuple(label.certainty for label in record.labels)
+            out.append(TrainingProblem(inputs, plans, labels, certainties))
             positives += sum(labels)
             skeletons += len(labels)
         infos.append(

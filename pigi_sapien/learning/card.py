@@ -53,6 +53,15 @@ def write_card(checkpoint: Path, info: dict[str, Any]) -> Path:
     )
     keys = ("accuracy", "precision", "recall", "f1", "auroc", "calibration_error", "loss")
     scores = "| " + " | ".join(f"{v[k]:.3f}" for k in keys) + f" | {v['count']} | {v['positives']} |"
+    c = info.get("validation_certain")
+    certain = (
+        "\nWithout the 0 labels refinement gave up on for budget (certain labels only):\n\n"
+        "| accuracy | precision | recall | F1 | AUROC | calibration error | loss | skeletons | feasible |\n"
+        "|---|---|---|---|---|---|---|---|---|\n"
+        + "| " + " | ".join(f"{c[k]:.3f}" for k in keys) + f" | {c['count']} | {c['positives']} |"
+        if c
+        else ""
+    )
     text = f"""{CARD_MARK}
 # PIGINet: `{checkpoint.name}`
 
@@ -72,6 +81,7 @@ Split by problem, seed {info["training"]["seed"]}: {info["train_problems"]} prob
 | accuracy | precision | recall | F1 | AUROC | calibration error | loss | skeletons | feasible |
 |---|---|---|---|---|---|---|---|---|
 {scores}
+{certain}
 
 Training took {info["seconds"] / 60:.1f} minutes on {info["training"]["threads"]} CPU threads; code {info["code"]};
 {info["parameters"]:,} parameters. Curves: `{curves_path(checkpoint).name}`.

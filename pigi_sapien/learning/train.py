@@ -27,11 +27,16 @@ from pigi_sapien.learning.settings import ModelSettings, TrainSettings
 log = logging.getLogger(__name__)
 
 
+# Labels whose 0 may be wrong: refinement gave up for budget, hit the time cap, or (solutions mode) never ran.
+DOUBTFUL = ("budget", "uncertain", "assumed")
+
+
 @dataclass(frozen=True)
 class TrainingProblem:
     inputs: ProblemInputs
     skeletons: tuple[Skeleton, ...]
     labels: tuple[int, ...]
+    certainties: tuple[str, ...] = ()  # per skeleton, as the dataset records it ("bound", "refuted", ...)
 
 
 @dataclass
@@ -39,6 +44,7 @@ class TrainingResult:
     model: PIGINet
     validation: Metrics
     best_epoch: int
+    validation_certain: Metrics | None = None  # the same, without the 0 labels refinement gave up on
     history: list[dict[str, Any]] = field(default_factory=list)
     seconds: float = 0.0
     stopped: str = ""  # "patience" or "epochs"
@@ -136,6 +142,7 @@ def train(
     model.load_state_dict(best[2])
     model.eval()
     final = history[best[1] - 1]
+    certain = _certain_metrics(model, validation)
     return TrainingResult(
         model=model,
         validation=Metrics(**{k: final[k] for k in Metrics.__dataclass_fields__}),
@@ -146,4 +153,19 @@ def train(
         train_problems=len(training),
         validation_problems=len(validation),
         pos_weight=pos_weight,
+        validation_certain=certain,
     )
+
+
+def _certain_metrics(model: PIGINet, problems: Sequence[TrainingProblem]) -> Metrics | None:
+    """Validation metrics over the labels that are certain: 1s, and 0s that refinement refuted."""
+    kept = [
+        (p.inputs, s, y)
+        for p in problems
+        if len(p.certainties) == len(p.labels)
+        for s, y, c in zip(p.skeletons, p.labels, p.certainties, strict=True)
+        if c not in DOUBTFUL
+    ]
+    if not kept:
+        return None
+    return evaluate(predict(model, [(i, s) for i, s, _ in kept]), np.array([y for *_, y in kept]))

@@ -57,3 +57,22 @@ def test_split_is_by_problem() -> None:
     assert len(validation) == 2 and len(training) == 18
     assert split_problems(problems, 0.1, 0) == (training, validation)
     assert split_problems(problems, 0.0, 0)[1] == []
+
+
+def test_certain_metrics_leave_out_the_zeros_refinement_gave_up_on() -> None:
+    from dataclasses import replace
+
+    problems = [
+        replace(
+            p,
+            certainties=tuple(
+                "budget" if y == 0 and i % 2 else ("bound" if y else "refuted") for i, y in enumerate(p.labels)
+            ),
+        )
+        for p in tiny()
+    ]
+    result = train(problems, SETTINGS, TrainSettings(epochs=1, validation=0.5, threads=1), None, progress=False)
+    held = problems[1] if result.validation.count == len(problems[1].labels) else problems[0]
+    doubtful = sum(c == "budget" for c in held.certainties)
+    assert doubtful and result.validation_certain is not None
+    assert result.validation_certain.count == result.validation.count - doubtful
