@@ -18,11 +18,11 @@ model:
   places: true         # crops' places in the picture
   parents: true        # parts carry their fridge's identity
 training:
-  epochs: 40
+  epochs: 30
   batch: 64
   learning_rate: 0.0003
   weight_decay: 0.01
-  patience: 8
+  patience: 5
   seed: 0
   validation: 0.1
   views: 4

@@ -90,11 +90,11 @@ class ModelSettings:
 
 @dataclass(frozen=True)
 class TrainSettings:
-    epochs: int = 40
+    epochs: int = 30
     batch: int = 64
     learning_rate: float = 3e-4
     weight_decay: float = 0.01
-    patience: int = 8  # epochs without a better validation AUROC before stopping
+    patience: int = 5  # epochs without a better validation AUROC before stopping
     seed: int = 0
     validation: float = 0.1  # share of problems (never of skeletons) held out
     views: int = 4  # crop views cached per object: the original and views-1 augmented ones
