@@ -58,7 +58,9 @@ def write_card(checkpoint: Path, info: dict[str, Any]) -> Path:
         "\nWithout the 0 labels refinement gave up on for budget (certain labels only):\n\n"
         "| accuracy | precision | recall | F1 | AUROC | calibration error | loss | skeletons | feasible |\n"
         "|---|---|---|---|---|---|---|---|---|\n"
-        + "| " + " | ".join(f"{c[k]:.3f}" for k in keys) + f" | {c['count']} | {c['positives']} |"
+        + "| "
+        + " | ".join(f"{c[k]:.3f}" for k in keys)
+        + f" | {c['count']} | {c['positives']} |"
         if c
         else ""
     )

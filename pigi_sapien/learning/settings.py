@@ -48,8 +48,9 @@ class ModelSettings:
     identities: int = 64  # size of the identity table for `objects: name|both` (objects per problem at most)
     # Which output position is read: the paper's first position (the first action, always `move`, which
     # sees the later actions only through the goal and initial tokens), or the last action's, which the
-    # causal mask lets see the whole plan. Measured on two_fridge_pick (training/README.md), the last
-    # action learns faster: validation AUROC 0.86 after 2 epochs against 0.59.
+    # causal mask lets see the whole plan. On two_fridge_pick (training/README.md) the paper's set-up
+    # (first position, no places, no parents) reached validation AUROC 0.59 after 2 epochs and 0.92 after
+    # 12; this one 0.86 after 2 and 0.92 after 9.
     readout: Readout = "last_action"
     # With crop features (`objects: image|both`): add where the crop sits in the scene picture, so that a
     # door and the compartment behind it can be matched by place (a crop alone has lost it).

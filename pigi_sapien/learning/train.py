@@ -87,6 +87,24 @@ def train(
     text_features: torch.Tensor | None,
     progress: bool = True,
 ) -> TrainingResult:
+    # With more than one thread, the backward pass of the element gather (an accumulating index_put) adds
+    # in a varying order unless torch is asked for its deterministic kernels (measured: weights differed by
+    # 7e-5 after 3 epochs without it).
+    was_deterministic = torch.are_deterministic_algorithms_enabled()
+    torch.use_deterministic_algorithms(True)
+    try:
+        return _train(problems, model_settings, settings, text_features, progress)
+    finally:
+        torch.use_deterministic_algorithms(was_deterministic)
+
+
+def _train(
+    problems: Sequence[TrainingProblem],
+    model_settings: ModelSettings,
+    settings: TrainSettings,
+    text_features: torch.Tensor | None,
+    progress: bool,
+) -> TrainingResult:
     torch.set_num_threads(settings.threads)
     torch.manual_seed(settings.seed)
     start = time.perf_counter()

@@ -82,3 +82,15 @@ def test_timeout_is_honoured(tmp_path: Path) -> None:
     plan = json.loads((out / "plan.json").read_text())
     assert result.returncode == 1 and plan["status"] == "timeout"
     assert plan["seconds"]["total"] < 1.3
+
+
+def test_pigi_plans_with_the_shipped_checkpoint(tmp_path: Path) -> None:
+    """`--planner pigi` with no --checkpoint uses checkpoints/two_fridge_pick/piginet.pt (committed)."""
+    out = tmp_path / "pigi"
+    result = _pigi(
+        "plan", "tasks/two_fridge_pick.yaml", "--seed", "100003", "--planner", "pigi", "--no-gif", "--out", str(out)
+    )
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "solved" in result.stdout and "skipped" in result.stdout
+    plan = json.loads((out / "plan.json").read_text())
+    assert plan["status"] == "solved" and all(0 <= a["score"] <= 1 for a in plan["attempts"])

@@ -43,11 +43,18 @@ def test_a_tiny_dataset_is_learned_to_near_zero_loss() -> None:
 
 
 def test_training_is_deterministic_for_a_seed() -> None:
-    settings = TrainSettings(epochs=3, validation=0.0, threads=1)
-    a = train(tiny(), SETTINGS, settings, None, progress=False).model.state_dict()
-    b = train(tiny(), SETTINGS, settings, None, progress=False).model.state_dict()
+    """On two threads too: the image path and identities are in use, and every accumulating backward."""
+    from dataclasses import replace
+
+    from tests.learning.helpers import inputs
+
+    problems = [replace(p, inputs=inputs(p.inputs.problem, size=1280)) for p in tiny()]
+    model = replace(SETTINGS, objects="both")
+    settings = TrainSettings(epochs=3, validation=0.0, threads=2, batch=8)
+    a = train(problems, model, settings, None, progress=False).model.state_dict()
+    b = train(problems, model, settings, None, progress=False).model.state_dict()
     assert all(torch.equal(a[k], b[k]) for k in a)
-    c = train(tiny(), SETTINGS, TrainSettings(epochs=3, validation=0.0, threads=1, seed=1), None, progress=False)
+    c = train(problems, model, replace(settings, seed=1), None, progress=False)
     assert not all(torch.equal(a[k], v) for k, v in c.model.state_dict().items())
 
 
