@@ -36,9 +36,16 @@ def cmd_demo(args: argparse.Namespace) -> int:
     from pigi_sapien.config.task import load_task
 
     config = load_task(DEMO_TASK)
-    options = PlanOptions(planner=args.planner, timeout=args.timeout)
     out = args.out if args.out is not None else REPO_DIR / "outputs" / "demo"
     check_target(out)
+    planner = args.planner
+    if planner is None:  # PIGI with the shipped model, or Baseline (saying so) where none is shipped yet
+        from pigi_sapien.learning.scorer import has_shipped_checkpoint
+
+        planner = "pigi" if has_shipped_checkpoint(config.task) else "baseline"
+        if planner == "baseline":
+            print(f"no shipped PIGINet model for {config.task} yet (checkpoints/): planning with baseline")
+    options = PlanOptions(planner=planner, timeout=args.timeout)
     scorer = make_scorer(options, config.task)  # a missing checkpoint fails here, before the output is made
     with OutputFolder.open(out, "demo") as folder:
         from pigi_sapien.cli.plan import plan_problem, report

@@ -51,7 +51,9 @@ def build_parser() -> OneLineParser:
 
     p = sub.add_parser("demo", help="render and plan the default two_fridge_in scene into outputs/demo")
     p.add_argument("--seed", type=seed, default=DEMO_SEED)
-    p.add_argument("--planner", choices=PLANNERS, default="pigi", help="default: PIGI with the shipped model")
+    p.add_argument(
+        "--planner", choices=PLANNERS, default=None, help="default: pigi with the shipped model (baseline if none)"
+    )
     p.add_argument("--timeout", type=positive_seconds, default=defaults.timeout)
     p.add_argument("--out", default=None, help="default: outputs/demo in the repository")
     p.set_defaults(func=cmd_demo)

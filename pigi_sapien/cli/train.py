@@ -41,6 +41,7 @@ def cmd_train(args: argparse.Namespace) -> int:
     from pigi_sapien.data.store import open_dataset
     from pigi_sapien.learning.config import load_train_config
 
+    code = code_version()  # the code that trains: taken now, not after an hour of edits elsewhere
     config = load_train_config(Path(args.config), args.set)
     out = Path(config.out)
     check_checkpoint_target(out)
@@ -76,7 +77,7 @@ def cmd_train(args: argparse.Namespace) -> int:
         "validation_problems": result.validation_problems,
         "pos_weight": result.pos_weight,
         "parameters": parameter_count(result.model),
-        "code": code_version(),
+        "code": code,
     }
     save_checkpoint(out, result.model, info)
     card = write_card(out, info)

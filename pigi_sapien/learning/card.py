@@ -120,8 +120,8 @@ def write_curves(checkpoint: Path, history: list[dict[str, Any]], best_epoch: in
     if best_epoch is not None:
         for axis in (left, right):
             axis.axvline(best_epoch, color="grey", linestyle=":", label=None)
-        right.annotate(f"kept: epoch {best_epoch}", (best_epoch, 0.05), color="grey")
-    right.legend(loc="lower right")
+        right.annotate(f" kept: epoch {best_epoch}", (best_epoch, 0.02), color="grey")
+    right.legend(loc="center right")
     fig.suptitle(checkpoint.name)
     fig.tight_layout()
     buffer = io.BytesIO()

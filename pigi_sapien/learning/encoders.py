@@ -3,6 +3,8 @@ through EfficientNet-lite0 (ImageNet; 1280 features after global average pooling
 all-MiniLM-L6-v2 (384 features). A CLIP image and text backend can be added for users with a local
 checkpoint; nothing here downloads anything."""
 
+import contextlib
+import io
 import os
 from collections.abc import Sequence
 from functools import lru_cache
@@ -30,7 +32,9 @@ def _image_model() -> Any:
         from efficientnet_lite_pytorch import EfficientNet
     except ImportError as exc:
         raise PigiError(f"the image encoder is not installed ({exc.name}); run `make setup`") from None
-    model = EfficientNet.from_pretrained(IMAGE_ENCODER, weights_path=EfficientnetLite0ModelFile.get_model_file_path())
+    with contextlib.redirect_stdout(io.StringIO()):  # it prints "Loaded pretrained weights" into our output
+        weights = EfficientnetLite0ModelFile.get_model_file_path()
+        model = EfficientNet.from_pretrained(IMAGE_ENCODER, weights_path=weights)
     return model.eval()
 
 

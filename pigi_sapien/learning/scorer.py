@@ -50,6 +50,14 @@ def shipped_checkpoint(task: str) -> Path:
     raise PigiError(f"no shipped PIGINet checkpoint for task {task!r} under {CHECKPOINTS_DIR}; give --checkpoint")
 
 
+def has_shipped_checkpoint(task: str) -> bool:
+    try:
+        shipped_checkpoint(task)
+    except PigiError:
+        return False
+    return True
+
+
 @dataclass
 class PigiScorer:
     checkpoint: Checkpoint

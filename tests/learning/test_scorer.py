@@ -10,7 +10,7 @@ from pigi_sapien.learning import scorer as scorer_module
 from pigi_sapien.learning.checkpoint import save_checkpoint
 from pigi_sapien.learning.encoders import IMAGE_FEATURES
 from pigi_sapien.learning.model import PIGINet
-from pigi_sapien.learning.scorer import PigiScorer, shipped_checkpoint
+from pigi_sapien.learning.scorer import PigiScorer, has_shipped_checkpoint, shipped_checkpoint
 from pigi_sapien.learning.settings import ModelSettings
 from pigi_sapien.planning.scorers import BaselineScorer, SceneScorer, select
 from tests.learning.helpers import problem, skeletons
@@ -78,8 +78,10 @@ def test_shipped_checkpoint_per_task_then_split_then_all(tmp_path: Path, monkeyp
     monkeypatch.setattr(scorer_module, "CHECKPOINTS_DIR", tmp_path)
     with pytest.raises(PigiError, match="no shipped PIGINet checkpoint"):
         shipped_checkpoint("two_fridge_in_real")
+    assert not has_shipped_checkpoint("two_fridge_in")
     for name in ("all", "two_fridge_in"):
         (tmp_path / name).mkdir()
         _checkpoint(tmp_path / name / "piginet.pt", "name")
     assert shipped_checkpoint("two_fridge_in_real") == tmp_path / "two_fridge_in" / "piginet.pt"
     assert shipped_checkpoint("one_fridge_table_in_stapler") == tmp_path / "all" / "piginet.pt"
+    assert has_shipped_checkpoint("two_fridge_in")
