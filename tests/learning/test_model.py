@@ -37,11 +37,14 @@ def _with_later_action_changed(skeleton: Skeleton) -> Skeleton:
     return Skeleton((*skeleton.actions[:-1], Action(last.name, (last.objects[0], other), last.values)))
 
 
-def test_first_position_sees_later_actions_only_through_goal_and_init() -> None:
+def _plan_and_a_later_change() -> tuple[ProblemInputs, Skeleton, Skeleton]:
     p = problem()
-    source = inputs(p)
     s = next(s for s in skeletons(p) if len(s) >= 4 and s.actions[-1].name == "place")
-    changed = _with_later_action_changed(s)
+    return inputs(p), s, _with_later_action_changed(s)
+
+
+def test_first_position_sees_later_actions_only_through_goal_and_init() -> None:
+    source, s, changed = _plan_and_a_later_change()
     one = model(layers=1, readout="first")
     assert score(one, source, s) == score(one, source, changed)  # one layer: action 0 attends to no later action
     two = model(layers=2, readout="first")
@@ -97,10 +100,7 @@ def test_text_switch_selects_the_word_features() -> None:
 
 
 def test_last_action_readout_sees_the_whole_plan_in_one_layer() -> None:
-    p = problem()
-    source = inputs(p)
-    s = next(s for s in skeletons(p) if len(s) >= 4 and s.actions[-1].name == "place")
-    changed = _with_later_action_changed(s)
+    source, s, changed = _plan_and_a_later_change()
     one = model(layers=1, readout="last_action")
     assert score(one, source, s) != score(one, source, changed)
     shorter = Skeleton(s.actions[:-2])  # and it reads each sequence's own last action, whatever the padding
