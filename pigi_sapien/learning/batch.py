@@ -17,7 +17,7 @@ from pigi_sapien.domain.problem import Problem
 from pigi_sapien.domain.terms import Skeleton, is_free
 from pigi_sapien.learning.phrases import word_index
 from pigi_sapien.learning.settings import ModelSettings
-from pigi_sapien.learning.tokens import Token, tokenize, value_kind
+from pigi_sapien.learning.tokens import Token, context_tokens, init_room, plan_token, value_kind
 from pigi_sapien.learning.values import VECTOR_SIZE, free_index, value_vector
 
 PAD_PART = 3  # `part` of padding positions (plan, goal, init are 0, 1, 2)
@@ -64,75 +64,74 @@ def encode_batch(
 ) -> Batch:
     """Tensors for `items`. With `rng` (training) the initial tokens are shuffled, a random crop view is
     drawn per object and identities are assigned at random; without it (scoring) everything is fixed:
-    the stable order of initial tokens, view 0, identities in object order."""
-    object_rows: dict[tuple[int, str], int] = {}
-    image_rows: list[np.ndarray] = []
-    identity_rows: list[int] = []
-    parent_rows: list[int] = []
-    window_rows: list[tuple[float, float, float, float]] = []
-    value_rows: dict[tuple[int, str], int] = {}
-    vectors: list[np.ndarray] = []
-    free: list[int] = []
-    identity_of: dict[int, dict[str, int]] = {}
-    sequences: list[tuple[Token, ...]] = []
-    for inputs, skeleton in items:
-        sequences.append(tokenize(inputs.problem, skeleton, settings, rng))
+    the stable order of initial tokens, view 0, identities in object order.
+
+    Scoring a problem's skeletons, every sequence shares the problem's goal and initial tokens: those are
+    built and resolved to element rows once per problem (most of the encoding time of a batch of 100)."""
+    # The initial tokens' shuffles first, item by item, then the problems' identities and crop views as
+    # tokens first mention them: the order of the training draws.
+    contexts: dict[int, tuple[tuple[Token, ...], tuple[Token, ...]]] = {}
+    item_contexts = []
+    for inputs, _ in items:
+        if rng is not None:
+            item_contexts.append(context_tokens(inputs.problem, settings, rng))
+            continue
+        if id(inputs) not in contexts:
+            contexts[id(inputs)] = context_tokens(inputs.problem, settings)
+        item_contexts.append(contexts[id(inputs)])
+    table = _ElementTable(settings, feature_size, rng)
+    # Rows of tokens that recur: an action at a plan index (skeletons of a problem share prefixes and
+    # actions) and, when scoring, a problem's goal and initial tokens (the same objects in every item).
+    resolved: dict[tuple[int, int, object], _Row] = {}
+    sequences: list[list[_Row]] = []
+    for (inputs, skeleton), (goal, init) in zip(items, item_contexts, strict=True):
+        table.add_problem(inputs)
+        rows = []
+        for i, action in enumerate(skeleton.actions):
+            key: tuple[int, int, object] = (id(inputs), i, action)
+            if key not in resolved:
+                resolved[key] = _row(table, inputs, plan_token(i, action, settings))
+            rows.append(resolved[key])
+        for token in (*goal, *init[: init_room(len(rows), len(goal), settings)]):
+            if rng is not None:
+                rows.append(_row(table, inputs, token))
+                continue
+            key = (id(inputs), -1, id(token))  # kept alive by `contexts`, so the id is the token's
+            if key not in resolved:
+                resolved[key] = _row(table, inputs, token)
+            rows.append(resolved[key])
+        sequences.append(rows)
     length = max(len(s) for s in sequences)
-    most = max(max(len(t.objects) + len(t.values) for t in s) for s in sequences) or 1
+    most = max(len(r[3]) for s in sequences for r in s) or 1
     words = np.zeros((len(items), length), np.int64)
     part = np.full((len(items), length), PAD_PART, np.int64)
     position = np.zeros((len(items), length), np.int64)
-    raw_elements: list[list[list[tuple[str, int, str]]]] = []
-    for b, ((inputs, _), sequence) in enumerate(zip(items, sequences, strict=True)):
-        key = id(inputs)
-        if key not in identity_of:
-            identity_of[key] = _identities(inputs.problem, settings, rng)
-        rows: list[list[tuple[str, int, str]]] = []
-        for t, token in enumerate(sequence):
-            words[b, t] = word_index(token.word)
-            part[b, t] = token.part
-            position[b, t] = token.index
-            row: list[tuple[str, int, str]] = []
-            for name in token.objects:
-                if (key, name) not in object_rows:
-                    object_rows[(key, name)] = len(image_rows)
-                    image_rows.append(_features(inputs, name, feature_size, rng))
-                    identity_rows.append(identity_of[key][name])
-                    parent = inputs.problem.object(name).parent
-                    parent_rows.append(identity_of[key][parent] if parent is not None else settings.identities)
-                    window_rows.append(inputs.windows[name] if inputs.windows is not None else (0.0, 0.0, 0.0, 0.0))
-                row.append(("o", object_rows[(key, name)], name))
-            for symbol in token.values:
-                vkey = (-1, value_kind(symbol)) if is_free(symbol) else (key, symbol)
-                if vkey not in value_rows:
-                    value_rows[vkey] = len(vectors)
-                    if is_free(symbol):
-                        vectors.append(np.zeros(VECTOR_SIZE, np.float32))
-                        free.append(free_index(value_kind(symbol)))
-                    else:
-                        vectors.append(value_vector(symbol[0], inputs.problem.value(symbol)))
-                        free.append(-1)
-                row.append(("v", value_rows[vkey], symbol))
-            rows.append(row)
-        raw_elements.append(rows)
-    n_objects, n_values = len(image_rows), len(vectors)
-    pad = n_objects + n_values
-    elements = np.full((len(items), length, most), pad, np.int64)
+    elements = np.full((len(items), length, most), _UNSET, np.int64)
     counts = np.zeros((len(items), length), np.float32)
-    for b, rows in enumerate(raw_elements):
-        for t, row in enumerate(rows):
-            for m, (kind, index, _) in enumerate(row):
-                elements[b, t, m] = index if kind == "o" else n_objects + index
-            counts[b, t] = len(row)
+    flat = [r for s in sequences for r in s]
+    b_index = np.repeat(np.arange(len(items)), [len(s) for s in sequences])
+    t_index = np.concatenate([np.arange(len(s)) for s in sequences])
+    words[b_index, t_index] = [r[0] for r in flat]
+    part[b_index, t_index] = [r[1] for r in flat]
+    position[b_index, t_index] = [r[2] for r in flat]
+    counts[b_index, t_index] = [len(r[3]) for r in flat]
+    elements[b_index, t_index] = [r[3] + (_UNSET,) * (most - len(r[3])) for r in flat]
+    # Object rows come first in the element table, then value rows (stored as -1 - row), then the zero row.
+    n_objects, n_values = len(table.image_rows), len(table.vectors)
+    elements = np.where(
+        elements == _UNSET, n_objects + n_values, np.where(elements < 0, n_objects - 1 - elements, elements)
+    )
     return Batch(
         image_features=torch.from_numpy(
-            np.stack(image_rows) if image_rows else np.zeros((0, feature_size), np.float32)
+            np.stack(table.image_rows) if table.image_rows else np.zeros((0, feature_size), np.float32)
         ),
-        identities=torch.tensor(identity_rows, dtype=torch.long),
-        parents=torch.tensor(parent_rows, dtype=torch.long),
-        windows=torch.tensor(window_rows, dtype=torch.float32).reshape(-1, 4),
-        value_vectors=torch.from_numpy(np.stack(vectors) if vectors else np.zeros((0, VECTOR_SIZE), np.float32)),
-        value_free=torch.tensor(free, dtype=torch.long),
+        identities=torch.tensor(table.identity_rows, dtype=torch.long),
+        parents=torch.tensor(table.parent_rows, dtype=torch.long),
+        windows=torch.tensor(table.window_rows, dtype=torch.float32).reshape(-1, 4),
+        value_vectors=torch.from_numpy(
+            np.stack(table.vectors) if table.vectors else np.zeros((0, VECTOR_SIZE), np.float32)
+        ),
+        value_free=torch.tensor(table.free, dtype=torch.long),
         words=torch.from_numpy(words),
         elements=torch.from_numpy(elements),
         counts=torch.from_numpy(counts),
@@ -140,6 +139,64 @@ def encode_batch(
         position=torch.from_numpy(position),
         labels=None if labels is None else torch.tensor(list(labels), dtype=torch.float32),
     )
+
+
+_UNSET = np.iinfo(np.int64).min  # an element slot no token fills: padding
+_Row = tuple[int, int, int, tuple[int, ...]]  # a token's word index, part, position and element rows
+
+
+def _row(table: "_ElementTable", inputs: ProblemInputs, token: Token) -> _Row:
+    return word_index(token.word), token.part, token.index, table.rows(inputs, token)
+
+
+class _ElementTable:
+    """The rows of one batch's element table, added as tokens first mention them: each object of each
+    problem (its crop features, identity, parent identity, window) and each known value or free kind."""
+
+    def __init__(self, settings: ModelSettings, feature_size: int, rng: random.Random | None) -> None:
+        self.settings, self.feature_size, self.rng = settings, feature_size, rng
+        self.image_rows: list[np.ndarray] = []
+        self.identity_rows: list[int] = []
+        self.parent_rows: list[int] = []
+        self.window_rows: list[tuple[float, float, float, float]] = []
+        self.vectors: list[np.ndarray] = []
+        self.free: list[int] = []
+        self._objects: dict[tuple[int, str], int] = {}
+        self._values: dict[tuple[int, str], int] = {}
+        self._identities: dict[int, dict[str, int]] = {}
+
+    def add_problem(self, inputs: ProblemInputs) -> None:
+        """Draw the problem's identities (before any of its crop views: the training draws' order)."""
+        if id(inputs) not in self._identities:
+            self._identities[id(inputs)] = _identities(inputs.problem, self.settings, self.rng)
+
+    def rows(self, inputs: ProblemInputs, token: Token) -> tuple[int, ...]:
+        """The token's elements: object rows as they are, value row r as -1 - r (objects come first)."""
+        return (*(self._object(inputs, n) for n in token.objects), *(-1 - self._value(inputs, v) for v in token.values))
+
+    def _object(self, inputs: ProblemInputs, name: str) -> int:
+        key = (id(inputs), name)
+        if key not in self._objects:
+            identity = self._identities[id(inputs)]
+            self._objects[key] = len(self.image_rows)
+            self.image_rows.append(_features(inputs, name, self.feature_size, self.rng))
+            self.identity_rows.append(identity[name])
+            parent = inputs.problem.object(name).parent
+            self.parent_rows.append(identity[parent] if parent is not None else self.settings.identities)
+            self.window_rows.append(inputs.windows[name] if inputs.windows is not None else (0.0, 0.0, 0.0, 0.0))
+        return self._objects[key]
+
+    def _value(self, inputs: ProblemInputs, symbol: str) -> int:
+        key = (-1, value_kind(symbol)) if is_free(symbol) else (id(inputs), symbol)
+        if key not in self._values:
+            self._values[key] = len(self.vectors)
+            if is_free(symbol):
+                self.vectors.append(np.zeros(VECTOR_SIZE, np.float32))
+                self.free.append(free_index(value_kind(symbol)))
+            else:
+                self.vectors.append(value_vector(symbol[0], inputs.problem.value(symbol)))
+                self.free.append(-1)
+        return self._values[key]
 
 
 def _identities(problem: Problem, settings: ModelSettings, rng: random.Random | None) -> dict[str, int]:

@@ -107,14 +107,24 @@ class PIGINet(nn.Module):
     def forward(self, batch: Batch) -> torch.Tensor:
         """Logits (B,): feasibility before the sigmoid."""
         x = self.embed(batch)
-        blocked = attention_block(batch.part, batch.position).repeat_interleave(self.settings.heads, dim=0)
-        x = self.encoder(x, mask=blocked, src_key_padding_mask=batch.part == PAD_PART)
+        blocked = attention_block(batch.part, batch.position)
+        padding = batch.part == PAD_PART
         if self.settings.readout == "first":
-            read = x[:, 0]
+            read = torch.zeros(x.shape[0], dtype=torch.long)
         else:  # the last action token: plan tokens come first, so it sits at (plan length - 1)
-            last = (batch.part == PLAN).sum(dim=1) - 1
-            read = x[torch.arange(x.shape[0]), last]
-        return self.head(read).squeeze(-1)
+            read = (batch.part == PLAN).sum(dim=1) - 1
+        rows = torch.arange(x.shape[0])
+        if self.training:
+            x = self.encoder(
+                x, mask=blocked.repeat_interleave(self.settings.heads, dim=0), src_key_padding_mask=padding
+            )
+            return self.head(x[rows, read]).squeeze(-1)
+        # Scoring reads one position, so the last layer runs for that query alone: its keys and values
+        # for every token, its attention and feed-forward for one (a quarter of that layer's work).
+        *first, last = self.encoder.layers
+        for layer in first:
+            x = layer(x, src_mask=blocked.repeat_interleave(self.settings.heads, dim=0), src_key_padding_mask=padding)
+        return self.head(_read_layer(last, x, read, blocked[rows, read] | padding)).squeeze(-1)
 
     @torch.no_grad()
     def probabilities(self, batch: Batch) -> torch.Tensor:
@@ -124,6 +134,26 @@ class PIGINet(nn.Module):
             return torch.sigmoid(self.forward(batch))
         finally:
             self.train(was)
+
+
+def _read_layer(
+    layer: nn.TransformerEncoderLayer, x: torch.Tensor, read: torch.Tensor, blocked: torch.Tensor
+) -> torch.Tensor:
+    """A post-norm ReLU encoder layer's output (B, width) at position `read` (B,) of x (B, T, width) only,
+    keys masked where `blocked` (B, T) is true: the same numbers as the whole layer's output there."""
+    attention = layer.self_attn
+    batch, length, width = x.shape
+    heads = attention.num_heads
+    w_q, w_k, w_v = attention.in_proj_weight.chunk(3)
+    b_q, b_k, b_v = attention.in_proj_bias.chunk(3)
+    query = x[torch.arange(batch), read]
+    q = (query @ w_q.T + b_q).view(batch, heads, 1, width // heads)
+    k = (x @ w_k.T + b_k).view(batch, length, heads, width // heads).transpose(1, 2)
+    v = (x @ w_v.T + b_v).view(batch, length, heads, width // heads).transpose(1, 2)
+    mixed = nn.functional.scaled_dot_product_attention(q, k, v, attn_mask=~blocked[:, None, None, :])
+    out = attention.out_proj(mixed.reshape(batch, width))
+    y = layer.norm1(query + out)
+    return layer.norm2(y + layer.linear2(layer.activation(layer.linear1(y))))
 
 
 def parameter_count(model: nn.Module) -> int:

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 from pigi_sapien.domain.problem import Problem
-from pigi_sapien.domain.terms import Skeleton, is_free
+from pigi_sapien.domain.terms import Action, Skeleton, is_free
 from pigi_sapien.learning.settings import ModelSettings
 
 Part = Literal[0, 1, 2]
@@ -50,15 +50,17 @@ def problem_seed(problem: Problem) -> int:
     return int.from_bytes(hashlib.sha256(problem.name.encode()).digest()[:8], "little")
 
 
-def tokenize(
-    problem: Problem, skeleton: Skeleton, settings: ModelSettings, rng: random.Random | None = None
-) -> tuple[Token, ...]:
-    """The sequence for (I, pi, G). Initial tokens are shuffled (by `rng`, else by the problem's own stable
-    seed, so scoring is deterministic) and cut so that the sequence has at most `max_tokens` tokens; the
-    plan and the goal are never cut."""
+def plan_token(index: int, action: Action, settings: ModelSettings) -> Token:
+    return Token(PLAN, index, action.name, action.objects, _kept_values(action.values, settings))
+
+
+def context_tokens(
+    problem: Problem, settings: ModelSettings, rng: random.Random | None = None
+) -> tuple[tuple[Token, ...], tuple[Token, ...]]:
+    """The goal tokens and every initial token, shuffled (by `rng`, else by the problem's stable seed):
+    the same for every skeleton of a problem when nothing is random, so a scorer builds them once."""
     known = {symbol for symbol, _ in problem.values}
-    plan = [Token(PLAN, i, a.name, a.objects, _kept_values(a.values, settings)) for i, a in enumerate(skeleton.actions)]
-    goal = [Token(GOAL, 0, lit.predicate, lit.args, ()) for lit in problem.goal]
+    goal = tuple(Token(GOAL, 0, lit.predicate, lit.args, ()) for lit in problem.goal)
     init: list[Token] = []
     if settings.init:
         for lit in problem.init:
@@ -68,5 +70,20 @@ def tokenize(
             values = _kept_values(tuple(a for a in lit.args if a in known), settings)
             init.append(Token(INIT, 0, lit.predicate, objects, values))
         (rng or random.Random(problem_seed(problem))).shuffle(init)
-        init = init[: max(settings.max_tokens - len(plan) - len(goal), 0)]
-    return (*plan, *goal, *init)
+    return goal, tuple(init)
+
+
+def init_room(plan: int, goal: int, settings: ModelSettings) -> int:
+    """How many initial tokens follow `plan` actions and `goal` goal tokens: plan and goal are never cut."""
+    return max(settings.max_tokens - plan - goal, 0)
+
+
+def tokenize(
+    problem: Problem, skeleton: Skeleton, settings: ModelSettings, rng: random.Random | None = None
+) -> tuple[Token, ...]:
+    """The sequence for (I, pi, G). Initial tokens are shuffled (by `rng`, else by the problem's own stable
+    seed, so scoring is deterministic) and cut so that the sequence has at most `max_tokens` tokens; the
+    plan and the goal are never cut."""
+    plan = tuple(plan_token(i, a, settings) for i, a in enumerate(skeleton.actions))
+    goal, init = context_tokens(problem, settings, rng)
+    return (*plan, *goal, *init[: init_room(len(plan), len(goal), settings)])

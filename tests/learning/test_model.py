@@ -125,3 +125,16 @@ def test_place_and_parent_switches_change_only_their_part() -> None:
         before = net.probabilities(batch)
         batch.parents = torch.full_like(batch.parents, net.settings.identities)
         assert bool(torch.equal(before, net.probabilities(batch))) != parents
+
+
+def test_scoring_runs_the_last_layer_for_the_read_position_only_with_the_same_numbers() -> None:
+    p = problem()
+    source = inputs(p)
+    for readout in ("last_action", "first"):
+        for layers in (1, 3):
+            net = model(layers=layers, readout=readout)
+            batch = encode_batch([(source, s) for s in skeletons(p)], net.settings, 16)
+            with torch.no_grad():
+                scored = net.eval()(batch)  # the read-position-only last layer
+                whole = net.train()(batch)  # every position through every layer (dropout is 0 here)
+            assert torch.allclose(scored, whole, atol=1e-5), (readout, layers)
