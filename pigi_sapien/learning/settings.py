@@ -15,7 +15,12 @@ Readout = Literal["first", "last_action"]
 # its relations show it), `Pose`/`Position`/`BConf` (the initial `AtPose`/`AtPosition`/`AtBConf` name the
 # same values), `Supported` (`AtPose` with `In`/`On`), and `Containable`/`Stackable` (every food fits every
 # region in these tasks). Dropping them leaves ~30 initial tokens on the two-fridge problems instead of
-# ~100, so truncation to `max_tokens` loses little.
+# ~100.
+# `IsJoint`/`IsSpaceOf` name a door's and a compartment's fridge, which the parent embedding (`parents`)
+# carries: they are left out only while it does (`ModelSettings.dropped_init`). On two_fridge_in they were
+# 9 of the ~26 initial tokens, and with a plan of 8 actions the cut to 32 tokens lost ~3 others at random;
+# without the two, little is cut.
+PARENT_PREDICATES = ("IsJoint", "IsSpaceOf")
 DROPPED_PREDICATES = (
     "BConf",
     "Containable",
@@ -23,6 +28,8 @@ DROPPED_PREDICATES = (
     "Food",
     "Fridge",
     "Graspable",
+    "IsJoint",
+    "IsSpaceOf",
     "Pose",
     "Position",
     "Space",
@@ -58,6 +65,12 @@ class ModelSettings:
     # With identities (`objects: name|both`): a part's embedding (a door, a compartment) also carries its
     # parent's identity (its fridge), which `IsJoint`/`IsSpaceOf` state anyway, so parts of one fridge match.
     parents: bool = True
+
+    def dropped_init(self) -> frozenset[str]:
+        """Initial predicates left out of the sequence: `dropped_predicates`, but `PARENT_PREDICATES` only
+        where a parent embedding states what they state (`parents` with identities)."""
+        carried = self.parents and self.objects in ("name", "both")
+        return frozenset(p for p in self.dropped_predicates if carried or p not in PARENT_PREDICATES)
 
     def __post_init__(self) -> None:
         _check_choice("objects", self.objects, ObjectEmbedding)
@@ -100,6 +113,11 @@ class TrainSettings:
     validation: float = 0.1  # share of problems (never of skeletons) held out
     views: int = 4  # crop views cached per object: the original and views-1 augmented ones
     threads: int = 2  # torch CPU threads: results are deterministic for a seed and a thread count
+    # Whether the 0 labels that may be wrong (refinement gave up for budget, hit the time cap, or never ran:
+    # `train.DOUBTFUL`) are trained on. Validation reports every label either way.
+    # Leaving them out raised two_fridge_in's validation AUROC from 0.940 to 0.949 on all labels, 0.963 to
+    # 0.968 on the certain ones (training/README.md).
+    train_on_doubtful: bool = False
 
     def __post_init__(self) -> None:
         for name in ("epochs", "batch", "patience", "views", "threads"):

@@ -63,8 +63,9 @@ def context_tokens(
     goal = tuple(Token(GOAL, 0, lit.predicate, lit.args, ()) for lit in problem.goal)
     init: list[Token] = []
     if settings.init:
+        dropped = settings.dropped_init()
         for lit in problem.init:
-            if lit.predicate in settings.dropped_predicates:
+            if lit.predicate in dropped:
                 continue
             objects = tuple(a for a in lit.args if a not in known)
             values = _kept_values(tuple(a for a in lit.args if a in known), settings)

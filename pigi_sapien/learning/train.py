@@ -18,6 +18,7 @@ import torch
 from tqdm import tqdm
 
 from pigi_sapien.domain.terms import Skeleton
+from pigi_sapien.errors import ConfigError
 from pigi_sapien.learning.batch import ProblemInputs, encode_batch
 from pigi_sapien.learning.encoders import IMAGE_FEATURES
 from pigi_sapien.learning.metrics import Metrics, evaluate
@@ -67,8 +68,14 @@ def split_problems(
     return [problems[i] for i in training], [problems[i] for i in validation]
 
 
-def _examples(problems: Sequence[TrainingProblem]) -> list[tuple[ProblemInputs, Skeleton, int]]:
-    return [(p.inputs, s, y) for p in problems for s, y in zip(p.skeletons, p.labels, strict=True)]
+def _examples(problems: Sequence[TrainingProblem], doubtful: bool = True) -> list[tuple[ProblemInputs, Skeleton, int]]:
+    """Every (inputs, skeleton, label); without `doubtful`, not the labels `DOUBTFUL` names."""
+    return [
+        (p.inputs, s, y)
+        for p in problems
+        for s, y, c in zip(p.skeletons, p.labels, p.certainties or ("",) * len(p.labels), strict=True)
+        if doubtful or c not in DOUBTFUL
+    ]
 
 
 def predict(model: PIGINet, items: Sequence[tuple[ProblemInputs, Skeleton]], batch: int = 256) -> np.ndarray:
@@ -109,12 +116,17 @@ def _train(
     torch.manual_seed(settings.seed)
     start = time.perf_counter()
     training, validation = split_problems(problems, settings.validation, settings.seed)
-    examples = _examples(training)
+    examples = _examples(training, settings.train_on_doubtful)
     held = _examples(validation)
     if not examples:
         raise ValueError("no training examples")
     positives = sum(y for *_, y in examples)
     negatives = len(examples) - positives
+    if not negatives and not settings.train_on_doubtful:
+        raise ConfigError(
+            "no 0 labels left to train on: every 0 is doubtful (budget, time cap, or first-solution labels); "
+            "set training.train_on_doubtful=true to train on them"
+        )
     pos_weight = negatives / positives if positives else 1.0
     model = PIGINet(model_settings, IMAGE_FEATURES, text_features)
     optimiser = torch.optim.AdamW(model.parameters(), lr=settings.learning_rate, weight_decay=settings.weight_decay)

@@ -74,3 +74,16 @@ def test_without_init_only_plan_and_goal_remain() -> None:
     full = tokenize(p, s, ModelSettings(max_tokens=64))
     ablated = tokenize(p, s, ModelSettings(max_tokens=64, init=False))
     assert ablated == tuple(t for t in full if t.part != INIT)
+
+
+def test_parent_predicates_are_left_out_only_while_parent_embeddings_carry_them() -> None:
+    p = problem()
+    s = skeletons(p)[0]
+
+    def words(**switch: object) -> set[str]:
+        return {t.word for t in tokenize(p, s, ModelSettings(max_tokens=64, **switch)) if t.part == INIT}  # type: ignore[arg-type]
+
+    assert {"IsJoint", "IsSpaceOf"} & {lit.predicate for lit in p.init} == {"IsJoint", "IsSpaceOf"}
+    assert not words() & {"IsJoint", "IsSpaceOf"}
+    assert {"IsJoint", "IsSpaceOf"} <= words(parents=False)
+    assert {"IsJoint", "IsSpaceOf"} <= words(objects="image")  # no identities, so no parent embedding

@@ -3,8 +3,8 @@ import torch
 from pigi_sapien.domain.terms import Skeleton
 from pigi_sapien.learning.batch import ProblemInputs
 from pigi_sapien.learning.settings import ModelSettings, TrainSettings
-from pigi_sapien.learning.train import TrainingProblem, predict, split_problems, train
-from tests.learning.helpers import problem, skeletons
+from pigi_sapien.learning.train import TrainingProblem, _examples, predict, split_problems, train
+from tests.learning.helpers import inputs, problem, skeletons
 
 SETTINGS = ModelSettings(objects="name", text="onehot", width=32, feedforward=64, dropout=0.0)
 
@@ -83,3 +83,13 @@ def test_certain_metrics_leave_out_the_zeros_refinement_gave_up_on() -> None:
     doubtful = sum(c == "budget" for c in held.certainties)
     assert doubtful and result.validation_certain is not None
     assert result.validation_certain.count == result.validation.count - doubtful
+
+
+def test_doubtful_zeros_are_left_out_of_training_unless_asked_for() -> None:
+    p = problem()
+    found = skeletons(p)[:4]
+    labelled = TrainingProblem(inputs(p), tuple(found), (1, 0, 0, 0), ("bound", "refuted", "budget", "uncertain"))
+    assert [y for *_, y in _examples([labelled], doubtful=True)] == [1, 0, 0, 0]
+    kept = _examples([labelled], doubtful=False)
+    assert [s for _, s, _ in kept] == found[:2]
+    assert not TrainSettings().train_on_doubtful
