@@ -53,7 +53,7 @@ def cmd_train(args: argparse.Namespace) -> int:
     from pigi_sapien.learning.checkpoint import save_checkpoint
     from pigi_sapien.learning.encoders import vocabulary_features
     from pigi_sapien.learning.model import parameter_count
-    from pigi_sapien.learning.train import train
+    from pigi_sapien.learning.train import prior_threshold, train
 
     images = config.model.objects in ("image", "both")
     problems, datasets = load_training_problems(config.datasets, config.training.views, images)
@@ -69,6 +69,11 @@ def cmd_train(args: argparse.Namespace) -> int:
         "training": config.training.to_json(),
         "validation": result.validation.to_json(),
         "validation_certain": result.validation_certain.to_json() if result.validation_certain else None,
+        "validation_prior": result.validation_prior.to_json() if result.validation_prior else None,
+        "validation_certain_prior": (
+            result.validation_certain_prior.to_json() if result.validation_certain_prior else None
+        ),
+        "prior_threshold": prior_threshold(result.pos_weight),
         "best_epoch": result.best_epoch,
         "stopped": result.stopped,
         "history": result.history,
@@ -83,6 +88,14 @@ def cmd_train(args: argparse.Namespace) -> int:
     card = write_card(out, info)
     curves = write_curves(out, result.history, result.best_epoch)
     print(f"{out}: validation {result.validation.line()} (epoch {result.best_epoch}, {result.seconds / 60:.1f} min)")
+    threshold = prior_threshold(result.pos_weight)
+    for name, metrics in (
+        ("certain labels", result.validation_certain),
+        (f"all labels at the prior threshold {threshold:.3f}", result.validation_prior),
+        (f"certain labels at the prior threshold {threshold:.3f}", result.validation_certain_prior),
+    ):
+        if metrics is not None:
+            print(f"  {name}: {metrics.line()}")
     print(f"model card {card}, curves {curves}")
     return 0
 

@@ -52,17 +52,17 @@ def write_card(checkpoint: Path, info: dict[str, Any]) -> Path:
         for d in info["datasets"]
     )
     keys = ("accuracy", "precision", "recall", "f1", "auroc", "calibration_error", "loss")
-    scores = "| " + " | ".join(f"{v[k]:.3f}" for k in keys) + f" | {v['count']} | {v['positives']} |"
-    c = info.get("validation_certain")
-    certain = (
-        "\nWithout the 0 labels refinement gave up on for budget (certain labels only):\n\n"
-        "| accuracy | precision | recall | F1 | AUROC | calibration error | loss | skeletons | feasible |\n"
-        "|---|---|---|---|---|---|---|---|---|\n"
-        + "| "
-        + " | ".join(f"{c[k]:.3f}" for k in keys)
-        + f" | {c['count']} | {c['positives']} |"
-        if c
-        else ""
+    threshold = info.get("prior_threshold")
+    rows_of_metrics = [
+        ("all", "0.5", v),
+        ("certain", "0.5", info.get("validation_certain")),
+        ("all", f"{threshold:.3f} (prior)" if threshold is not None else "", info.get("validation_prior")),
+        ("certain", f"{threshold:.3f} (prior)" if threshold is not None else "", info.get("validation_certain_prior")),
+    ]
+    scores = "\n".join(
+        f"| {labels} | {at} | " + " | ".join(f"{m[k]:.3f}" for k in keys) + f" | {m['count']} | {m['positives']} |"
+        for labels, at, m in rows_of_metrics
+        if m
     )
     text = f"""{CARD_MARK}
 # PIGINet: `{checkpoint.name}`
@@ -80,10 +80,13 @@ Split by problem, seed {info["training"]["seed"]}: {info["train_problems"]} prob
 {info["validation_problems"]} for validation; pos_weight = negatives / positives = {info["pos_weight"]:.3f}.
 
 ## Validation (best epoch {info["best_epoch"]} of {len(info["history"])}, stopped by {info["stopped"]})
-| accuracy | precision | recall | F1 | AUROC | calibration error | loss | skeletons | feasible |
-|---|---|---|---|---|---|---|---|---|
+"certain" leaves out the 0 labels refinement gave up on for budget rather than refuted; "prior" is the score
+w / (1 + w) at which the model's estimate of the unweighted probability is 1/2 (w = pos_weight). AUROC,
+calibration error and loss do not depend on the threshold.
+
+| labels | threshold | accuracy | precision | recall | F1 | AUROC | calibration error | loss | skeletons | feasible |
+|---|---|---|---|---|---|---|---|---|---|---|
 {scores}
-{certain}
 
 Training took {info["seconds"] / 60:.1f} minutes on {info["training"]["threads"]} CPU threads; code {info["code"]};
 {info["parameters"]:,} parameters. Curves: `{curves_path(checkpoint).name}`.

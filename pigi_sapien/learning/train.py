@@ -46,12 +46,23 @@ class TrainingResult:
     validation: Metrics
     best_epoch: int
     validation_certain: Metrics | None = None  # the same, without the 0 labels refinement gave up on
+    # Both at `prior_threshold(pos_weight)` instead of 0.5: the decision the model's estimate of the
+    # unweighted probability makes.
+    validation_prior: Metrics | None = None
+    validation_certain_prior: Metrics | None = None
     history: list[dict[str, Any]] = field(default_factory=list)
     seconds: float = 0.0
     stopped: str = ""  # "patience" or "epochs"
     train_problems: int = 0
     validation_problems: int = 0
     pos_weight: float = 1.0
+
+
+def prior_threshold(pos_weight: float) -> float:
+    """The score at which the model's estimate of P(feasible) is 1/2. Trained with pos_weight w, the BCE
+    minimiser scores w·π / (w·π + 1 - π) for a true probability π, so π >= 1/2 exactly where the score is
+    at least w / (1 + w): accuracy at 0.5 judges a decision skewed toward "feasible" by w."""
+    return pos_weight / (1 + pos_weight)
 
 
 def split_problems(
@@ -73,7 +84,7 @@ def _examples(problems: Sequence[TrainingProblem], doubtful: bool = True) -> lis
     return [
         (p.inputs, s, y)
         for p in problems
-        for s, y, c in zip(p.skeletons, p.labels, p.certainties or ("",) * len(p.labels), strict=True)
+        for s, y, c in zip(p.skeletons, p.labels, _certainties(p), strict=True)
         if doubtful or c not in DOUBTFUL
     ]
 
@@ -172,7 +183,7 @@ def _train(
     model.load_state_dict(best[2])
     model.eval()
     final = history[best[1] - 1]
-    certain = _certain_metrics(model, validation)
+    final_metrics = _final_metrics(model, validation, prior_threshold(pos_weight))
     return TrainingResult(
         model=model,
         validation=Metrics(**{k: final[k] for k in Metrics.__dataclass_fields__}),
@@ -183,19 +194,34 @@ def _train(
         train_problems=len(training),
         validation_problems=len(validation),
         pos_weight=pos_weight,
-        validation_certain=certain,
+        validation_certain=final_metrics[0],
+        validation_prior=final_metrics[1],
+        validation_certain_prior=final_metrics[2],
     )
 
 
-def _certain_metrics(model: PIGINet, problems: Sequence[TrainingProblem]) -> Metrics | None:
-    """Validation metrics over the labels that are certain: 1s, and 0s that refinement refuted."""
-    kept = [
-        (p.inputs, s, y)
-        for p in problems
-        if len(p.certainties) == len(p.labels)
-        for s, y, c in zip(p.skeletons, p.labels, p.certainties, strict=True)
-        if c not in DOUBTFUL
-    ]
-    if not kept:
-        return None
-    return evaluate(predict(model, [(i, s) for i, s, _ in kept]), np.array([y for *_, y in kept]))
+def _final_metrics(
+    model: PIGINet, problems: Sequence[TrainingProblem], threshold: float
+) -> tuple[Metrics | None, Metrics | None, Metrics | None]:
+    """The kept model's validation metrics on the certain labels (1s, and 0s refinement refuted) at 0.5,
+    and on all and on the certain labels at `threshold`."""
+    items = [(p, s, y, c) for p in problems for s, y, c in zip(p.skeletons, p.labels, _certainties(p), strict=True)]
+    if not items:
+        return None, None, None
+    scores = predict(model, [(p.inputs, s) for p, s, _, _ in items])
+    labels = np.array([y for _, _, y, _ in items])
+    certain = np.array([c is not None and c not in DOUBTFUL for *_, c in items])
+    if not certain.any():
+        return None, evaluate(scores, labels, threshold), None
+    return (
+        evaluate(scores[certain], labels[certain]),
+        evaluate(scores, labels, threshold),
+        evaluate(scores[certain], labels[certain], threshold),
+    )
+
+
+def _certainties(problem: TrainingProblem) -> tuple[str | None, ...]:
+    """Per skeleton, its certainty; None throughout for a problem whose record gives none."""
+    if len(problem.certainties) == len(problem.labels):
+        return problem.certainties
+    return (None,) * len(problem.labels)

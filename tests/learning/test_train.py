@@ -1,9 +1,10 @@
+import numpy as np
 import torch
 
 from pigi_sapien.domain.terms import Skeleton
 from pigi_sapien.learning.batch import ProblemInputs
 from pigi_sapien.learning.settings import ModelSettings, TrainSettings
-from pigi_sapien.learning.train import TrainingProblem, _examples, predict, split_problems, train
+from pigi_sapien.learning.train import TrainingProblem, _examples, predict, prior_threshold, split_problems, train
 from tests.learning.helpers import inputs, problem, skeletons
 
 SETTINGS = ModelSettings(objects="name", text="onehot", width=32, feedforward=64, dropout=0.0)
@@ -83,6 +84,23 @@ def test_certain_metrics_leave_out_the_zeros_refinement_gave_up_on() -> None:
     doubtful = sum(c == "budget" for c in held.certainties)
     assert doubtful and result.validation_certain is not None
     assert result.validation_certain.count == result.validation.count - doubtful
+    # the same labels at the prior-corrected threshold: the scores are the kept model's
+    assert result.validation_prior is not None and result.validation_certain_prior is not None
+    assert result.validation_prior.count == result.validation.count
+    assert result.validation_certain_prior.count == result.validation_certain.count
+    assert abs(result.validation_prior.auroc - result.validation.auroc) < 1e-6  # the history rounds to 6 places
+    scores = predict(result.model, [(held.inputs, s) for s in held.skeletons])
+    at = prior_threshold(result.pos_weight)
+    assert result.validation_prior.accuracy == np.mean((scores >= at) == np.array(held.labels, bool))
+
+
+def test_prior_threshold_is_where_the_weighted_loss_minimiser_says_one_half() -> None:
+    """With pos_weight w, the score minimising the weighted BCE of a skeleton feasible with probability 1/2
+    is w / (1 + w) (found here by brute force over a grid, not by the formula)."""
+    grid = np.linspace(1e-4, 1 - 1e-4, 200001)
+    for w in (1.0, 2.4, 4.133):
+        loss = -(w * 0.5 * np.log(grid) + 0.5 * np.log(1 - grid))
+        assert abs(grid[np.argmin(loss)] - prior_threshold(w)) < 1e-4
 
 
 def test_doubtful_zeros_are_left_out_of_training_unless_asked_for() -> None:
