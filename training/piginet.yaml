@@ -27,3 +27,4 @@ training:
   validation: 0.1
   views: 4
   threads: 2
+  train_on_doubtful: false  # the 0 labels refinement gave up on for budget: left out of training
