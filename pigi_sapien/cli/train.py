@@ -51,13 +51,14 @@ def cmd_train(args: argparse.Namespace) -> int:
     from pigi_sapien.data.training_set import load_training_problems
     from pigi_sapien.learning.card import write_card, write_curves
     from pigi_sapien.learning.checkpoint import save_checkpoint
-    from pigi_sapien.learning.encoders import vocabulary_features
+    from pigi_sapien.learning.encoders import text_encoder_name, vocabulary_features
     from pigi_sapien.learning.model import parameter_count
     from pigi_sapien.learning.train import prior_threshold, train
 
+    # the text encoder first: a bad CLIP folder fails before minutes of rendering
+    text = vocabulary_features(config.text_encoder, config.clip) if config.model.text == "pretrained" else None
     images = config.model.objects in ("image", "both")
     problems, datasets = load_training_problems(config.datasets, config.training.views, images)
-    text = vocabulary_features() if config.model.text == "pretrained" else None
     result = train(problems, config.model, config.training, text)
     info = {
         "command": " ".join(
@@ -82,6 +83,7 @@ def cmd_train(args: argparse.Namespace) -> int:
         "validation_problems": result.validation_problems,
         "pos_weight": result.pos_weight,
         "parameters": parameter_count(result.model),
+        "text_encoder": text_encoder_name(config.text_encoder, config.clip) if text is not None else "one-hot words",
         "code": code,
     }
     save_checkpoint(out, result.model, info)

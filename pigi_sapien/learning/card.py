@@ -89,7 +89,8 @@ calibration error and loss do not depend on the threshold.
 {scores}
 
 Training took {info["seconds"] / 60:.1f} minutes on {info["training"]["threads"]} CPU threads; code {info["code"]};
-{info["parameters"]:,} parameters. Curves: `{curves_path(checkpoint).name}`.
+{info["parameters"]:,} parameters; phrase features from {info.get("text_encoder", "all-MiniLM-L6-v2")}.
+Curves: `{curves_path(checkpoint).name}`.
 
 ## Settings
 ```json

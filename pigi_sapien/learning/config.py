@@ -4,6 +4,8 @@
     out: checkpoints/two_fridge_in/piginet.pt      # the checkpoint; its model card and curves go beside it
     model: {objects: both, values: all, ...}       # learning.settings.ModelSettings
     training: {epochs: 40, seed: 0, ...}           # learning.settings.TrainSettings
+    text_encoder: minilm                           # or clip, with
+    clip: /path/to/a/local/clip-checkpoint         # a Hugging Face CLIP folder (config.json, weights, tokenizer)
 
 `--set key=value` overrides any field before validation (`--set model.values=none`, `--set
 training.seed=3`); values are read as YAML scalars.
@@ -11,10 +13,10 @@ training.seed=3`); values are read as YAML scalars.
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from pigi_sapien.config.loading import load_yaml_model, validate_model
 from pigi_sapien.errors import ConfigError
@@ -28,6 +30,19 @@ class TrainConfig(BaseModel):
     out: str
     model: ModelSettings = ModelSettings()
     training: TrainSettings = TrainSettings()
+    # Where the phrase features come from (`model.text: pretrained`): MiniLM, or the text tower of a local
+    # CLIP checkpoint (the folder `clip`), for users who have one. Only training reads them.
+    text_encoder: Literal["minilm", "clip"] = "minilm"
+    clip: str | None = None
+
+    @model_validator(mode="after")
+    def _clip_folder(self) -> "TrainConfig":
+        if self.text_encoder == "clip" and self.model.text == "pretrained":
+            if self.clip is None:
+                raise ValueError("text_encoder clip needs clip: the folder of a local CLIP checkpoint")
+            if not (Path(self.clip) / "config.json").is_file():
+                raise ValueError(f"clip: {self.clip} is not a CLIP checkpoint folder (no config.json)")
+        return self
 
 
 def apply_overrides(data: dict[str, Any], overrides: Sequence[str]) -> dict[str, Any]:

@@ -1,13 +1,16 @@
 """The pretrained encoders, loaded offline from the weights their PyPI wheels ship (STACK.md): images
 through EfficientNet-lite0 (ImageNet; 1280 features after global average pooling), phrases through
-all-MiniLM-L6-v2 (384 features). A CLIP image and text backend can be added for users with a local
-checkpoint; nothing here downloads anything."""
+all-MiniLM-L6-v2 (384 features), or, for users with a local Hugging Face CLIP checkpoint, through CLIP's text
+tower (`text_encoder: clip`, its projection's features). Phrase features are stored in a checkpoint, so the
+choice matters for training only; nothing here downloads anything."""
 
 import contextlib
 import io
+import json
 import os
 from collections.abc import Sequence
 from functools import lru_cache
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -20,6 +23,7 @@ IMAGE_ENCODER = "efficientnet-lite0"
 IMAGE_FEATURES = 1280
 IMAGE_INPUT = 128  # crops are resized to this side before the encoder
 TEXT_ENCODER = "all-MiniLM-L6-v2"
+TEXT_ENCODERS = ("minilm", "clip")  # `pigi train`'s `text_encoder` choices
 TEXT_FEATURES = 384
 _MEAN = np.array([0.485, 0.456, 0.406], np.float32)
 _STD = np.array([0.229, 0.224, 0.225], np.float32)
@@ -75,7 +79,51 @@ def encode_phrases(phrases: Sequence[str]) -> np.ndarray:
     return np.asarray(_text_model().encode(list(phrases), convert_to_numpy=True), np.float32)
 
 
-def vocabulary_features() -> torch.Tensor:
-    """(len(VOCABULARY), 384): the pretrained features of every word's phrase, in vocabulary order. They
-    are stored in a checkpoint, so scoring never loads the text encoder."""
-    return torch.from_numpy(encode_phrases([PHRASES[w] for w in VOCABULARY]))
+@lru_cache(maxsize=2)
+def _clip_text_model(path: str) -> tuple[Any, Any]:
+    os.environ.setdefault("HF_HUB_OFFLINE", "1")
+    from transformers import AutoTokenizer, CLIPModel
+    from transformers.utils import logging as transformers_logging
+
+    transformers_logging.disable_progress_bar()
+    folder = Path(path)
+    try:
+        model_type = json.loads((folder / "config.json").read_text()).get("model_type")
+    except (OSError, ValueError):
+        model_type = None
+    if model_type != "clip":
+        raise PigiError(f"clip: {path} is not a local CLIP checkpoint (a folder whose config.json has model_type clip)")
+    try:
+        model = CLIPModel.from_pretrained(path, local_files_only=True).eval()
+        tokenizer = AutoTokenizer.from_pretrained(path, local_files_only=True)
+    except (OSError, ValueError) as exc:
+        raise PigiError(f"clip: cannot load the CLIP checkpoint in {path} ({str(exc).splitlines()[0]})") from None
+    return model, tokenizer
+
+
+@torch.no_grad()
+def encode_phrases_clip(phrases: Sequence[str], path: str) -> np.ndarray:
+    """(N, projection size) features of CLIP's text tower (the checkpoint in folder `path`)."""
+    model, tokenizer = _clip_text_model(path)
+    tokens = tokenizer(list(phrases), padding=True, truncation=True, return_tensors="pt")
+    out = model.get_text_features(**tokens)
+    # transformers 4 returns the projected features; 5 an output whose pooler_output holds them
+    features = out if isinstance(out, torch.Tensor) else out.pooler_output
+    return np.asarray(features.numpy(), np.float32)
+
+
+def text_encoder_name(encoder: str, clip: str | None = None) -> str:
+    """What a model card says produced its phrase features."""
+    return TEXT_ENCODER if encoder == "minilm" else f"CLIP text tower ({Path(clip or '').name})"
+
+
+def vocabulary_features(encoder: str = "minilm", clip: str | None = None) -> torch.Tensor:
+    """(len(VOCABULARY), size): the pretrained features of every word's phrase, in vocabulary order, from
+    MiniLM or from the local CLIP checkpoint in folder `clip`. They are stored in a checkpoint, so scoring
+    never loads the text encoder."""
+    phrases = [PHRASES[w] for w in VOCABULARY]
+    if encoder == "clip":
+        if clip is None:
+            raise PigiError("text_encoder clip needs clip: the folder of a local CLIP checkpoint")
+        return torch.from_numpy(encode_phrases_clip(phrases, clip))
+    return torch.from_numpy(encode_phrases(phrases))

@@ -8,6 +8,8 @@ import pytest
 
 from pigi_sapien.learning.card import CARD_MARK
 from pigi_sapien.learning.checkpoint import load_checkpoint
+from pigi_sapien.learning.phrases import VOCABULARY
+from tests.learning.helpers import tiny_clip
 
 REPO = Path(__file__).resolve().parents[2]
 DATASET = REPO / "datasets" / "two_fridge_pick" / "train"
@@ -54,6 +56,8 @@ def test_train_writes_checkpoint_card_and_curves(tmp_path: Path) -> None:
         (["training.epochs=0"], "training.epochs must be at least 1"),
         (["model.colour=red"], "field 'model.colour'"),
         (["datasets=[/nonexistent/dataset]"], "no such dataset folder"),
+        (["model.text=pretrained", "text_encoder=clip"], "text_encoder clip needs clip"),
+        (["model.text=pretrained", "text_encoder=clip", "clip=/nonexistent"], "not a CLIP checkpoint folder"),
     ],
 )
 def test_bad_config_is_one_line_and_exit_2(tmp_path: Path, extra: list[str], fragment: str) -> None:
@@ -61,6 +65,19 @@ def test_bad_config_is_one_line_and_exit_2(tmp_path: Path, extra: list[str], fra
     done = pigi("train", "training/piginet.yaml", *_sets(out, extra))
     assert done.returncode == 2 and fragment in done.stderr
     assert len(done.stderr.strip().splitlines()) == 1 and not out.exists()
+
+
+@pytest.mark.skipif(not DATASET.is_dir(), reason="the committed two_fridge_pick dataset is not here")
+def test_train_with_the_text_tower_of_a_local_clip(tmp_path: Path) -> None:
+    clip = tiny_clip(tmp_path / "clip")
+    out = tmp_path / "m.pt"
+    done = pigi(
+        "train", "training/piginet.yaml", *_sets(out, ["model.text=pretrained", "text_encoder=clip", f"clip={clip}"])
+    )
+    assert done.returncode == 0, done.stderr
+    checkpoint = load_checkpoint(out)
+    assert tuple(checkpoint.model.text_features.shape) == (len(VOCABULARY), 16)  # CLIP's projection, not MiniLM's
+    assert "CLIP text tower (clip)" in out.with_suffix(".md").read_text()
 
 
 def test_a_file_of_the_users_at_out_is_left_alone(tmp_path: Path) -> None:

@@ -5,10 +5,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from pigi_sapien.errors import PigiError
 from pigi_sapien.learning import augment, features
 from pigi_sapien.learning.encoders import IMAGE_FEATURES, TEXT_FEATURES, encode_images, vocabulary_features
 from pigi_sapien.learning.phrases import VOCABULARY
 from pigi_sapien.world.crops import BACKGROUND
+from tests.learning.helpers import tiny_clip
 
 
 def _crop(seed: int) -> np.ndarray:
@@ -57,3 +59,18 @@ def test_crop_features_are_cached_by_key(tmp_path: Path, monkeypatch: pytest.Mon
     assert path.stat().st_mtime_ns == stamp
     assert set(first) == set(crops) and first["tomato1"].shape == (3, IMAGE_FEATURES)
     assert all(np.array_equal(first[n], again[n]) for n in first)
+
+
+def test_clip_text_backend_reads_a_local_checkpoint(tmp_path: Path) -> None:
+    folder = tiny_clip(tmp_path / "clip")
+    text = vocabulary_features("clip", str(folder))
+    assert tuple(text.shape) == (len(VOCABULARY), 16)
+    assert len({tuple(row.tolist()) for row in text}) == len(VOCABULARY)  # every phrase its own features
+    assert np.array_equal(text.numpy(), vocabulary_features("clip", str(folder)).numpy())
+
+
+def test_a_folder_without_clip_is_one_clear_error(tmp_path: Path) -> None:
+    with pytest.raises(PigiError, match="not a local CLIP checkpoint"):
+        vocabulary_features("clip", str(tmp_path))
+    with pytest.raises(PigiError, match="needs clip"):
+        vocabulary_features("clip", None)
