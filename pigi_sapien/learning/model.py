@@ -122,8 +122,9 @@ class PIGINet(nn.Module):
         # Scoring reads one position, so the last layer runs for that query alone: its keys and values
         # for every token, its attention and feed-forward for one (a quarter of that layer's work).
         *first, last = self.encoder.layers
+        per_head = blocked.repeat_interleave(self.settings.heads, dim=0)
         for layer in first:
-            x = layer(x, src_mask=blocked.repeat_interleave(self.settings.heads, dim=0), src_key_padding_mask=padding)
+            x = layer(x, src_mask=per_head, src_key_padding_mask=padding)
         return self.head(_read_layer(last, x, read, blocked[rows, read] | padding)).squeeze(-1)
 
     @torch.no_grad()
