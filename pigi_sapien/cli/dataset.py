@@ -29,6 +29,7 @@ def cmd_generate(args: argparse.Namespace) -> int:
         samples=args.samples,
         labels=args.labels,
         share_prefixes=not args.no_share,
+        seconds=args.cap,
     )
     if args.address and args.backend != "ray":
         raise PigiError("--address is for --backend ray")

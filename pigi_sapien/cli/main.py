@@ -105,6 +105,12 @@ def build_parser() -> OneLineParser:
     p.add_argument("--backend", choices=BACKENDS, default="local")
     p.add_argument("--address", default=None, help="for --backend ray: a running cluster (default: a local Ray)")
     p.add_argument("--no-share", action="store_true", help="refine every skeleton from scratch (same labels)")
+    p.add_argument(
+        "--cap",
+        type=positive_seconds,
+        default=labels.seconds,
+        help="wall-clock safety net per skeleton in seconds (labels it stops are marked uncertain)",
+    )
     p.set_defaults(func=cmd_generate)
 
     p = sub.add_parser("dataset", help="verify, summarise, show or render a generated dataset")

@@ -35,7 +35,10 @@ class LabelSettings:
     skeletons: int = 50  # K: the first K skeletons of FORBID-SEARCH per problem
     samples: int = _PLANNER.skeleton_samples  # binder samples per skeleton: what decides a label
     retries: int = 2  # alternative bindings of an action before backtracking further
-    seconds: float = 120.0  # per-skeleton wall-clock cap: a safety net; a label it stops is "uncertain"
+    # Per-skeleton wall-clock cap: a safety net for runaways; a label it stops is "uncertain". Well above the
+    # slowest skeleton of the committed datasets (116 s: one_fridge_table_in problem 38 on this 2-core
+    # machine), so that a cluster node a few times slower still labels by the budget alone.
+    seconds: float = 300.0
     max_length: int = _PLANNER.max_length
     labels: LabelMode = "refine"  # refine every skeleton, or the authors' first-solution labels
     share_prefixes: bool = True  # skeletons with a common prefix bind it once (same labels, less time)

@@ -128,6 +128,7 @@ def test_resuming_with_other_settings_is_refused_and_changes_nothing(reference: 
         ("under_a_file", "is a file"),
         ("foreign", "pigi did not write"),
         ("ray_address", "no Ray head node answers"),
+        ("zero_cap", "argument --cap: must be a finite number of seconds above 0"),
     ],
 )
 def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path: Path, setup: str, message: str) -> None:
@@ -142,7 +143,7 @@ def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path: Path, setup: 
         out.mkdir(parents=True)
         (out / "notes.txt").write_text("mine")
     before = sorted(str(p) for p in tmp_path.rglob("*"))
-    extra = ["--backend", "ray", "--address", "127.0.0.1:1"] if setup == "ray_address" else []
+    extra = {"ray_address": ["--backend", "ray", "--address", "127.0.0.1:1"], "zero_cap": ["--cap", "0"]}.get(setup, [])
     result = _pigi("generate", task, "-n", "2", "--out", str(out), *extra)
     assert result.returncode == 2, result.stderr
     lines = result.stderr.strip().splitlines()

@@ -62,6 +62,13 @@ def test_shared_prefixes_change_no_byte_of_the_labels(pick_task: TaskConfig, rec
     assert record.run["remembered_attempts"] > 0 and alone.run["remembered_attempts"] == 0
 
 
+def test_a_label_the_wall_clock_cap_stops_is_marked_uncertain(pick_task: TaskConfig) -> None:
+    # A cap no refinement can meet: every skeleton stops on the clock, none on its budget of samples.
+    capped = label_problem(pick_task, 0, LabelSettings(skeletons=2, seconds=1e-6))
+    assert [(s.label, s.certainty, s.ended) for s in capped.labels] == [(0, "uncertain", "time cap")] * 2
+    assert LabelSettings(seconds=1e-6).identity() == LabelSettings().identity()  # resume accepts any cap
+
+
 def test_a_skeleton_refines_the_same_whatever_was_refined_before(pick_task: TaskConfig) -> None:
     def outcomes(indices: list[int]) -> list[tuple[bool, int, str]]:
         realised = realise(pick_task, 0)
