@@ -36,8 +36,8 @@ class LabelSettings:
     samples: int = _PLANNER.skeleton_samples  # binder samples per skeleton: what decides a label
     retries: int = 2  # alternative bindings of an action before backtracking further
     # Per-skeleton wall-clock cap: a safety net for runaways; a label it stops is "uncertain". Well above the
-    # slowest skeleton of the committed datasets (116 s: one_fridge_table_in problem 38 on this 2-core
-    # machine), so that a cluster node a few times slower still labels by the budget alone.
+    # slowest skeleton of the committed datasets (122 s: one_fridge_table_in seed 168 on this idle 2-core
+    # machine, which the old 120 s cap would have stopped), so that a slower node still labels by budget alone.
     seconds: float = 300.0
     max_length: int = _PLANNER.max_length
     labels: LabelMode = "refine"  # refine every skeleton, or the authors' first-solution labels
