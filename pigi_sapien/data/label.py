@@ -24,6 +24,7 @@ from pigi_sapien.domain.terms import Skeleton
 from pigi_sapien.motion.bind_memo import BindMemo
 from pigi_sapien.motion.refine import BoundPlan, RefineFailure, sample_plan
 from pigi_sapien.planning.forbid_search import ForbidSearch
+from pigi_sapien.world.spec import SceneSpec
 
 log = logging.getLogger(__name__)
 
@@ -42,11 +43,14 @@ def first_skeletons(problem: Problem, settings: LabelSettings) -> list[Skeleton]
     return ForbidSearch(problem, max_length=settings.max_length).next_batch(settings.skeletons)
 
 
-def label_problem(config: TaskConfig, seed: int, settings: LabelSettings) -> ProblemRecord:
-    """The labelled record of problem `seed` of the task (its `run` part holds seconds and memory)."""
+def label_problem(
+    config: TaskConfig, seed: int, settings: LabelSettings, spec: SceneSpec | None = None
+) -> ProblemRecord:
+    """The labelled record of problem `seed` of the task (its `run` part holds seconds and memory); with
+    `spec`, of that recorded scene rather than one sampled again (`ProblemSession.rebuild`)."""
     clock = _Clock()
     t = time.perf_counter()
-    session = ProblemSession.open(config, seed)
+    session = ProblemSession.open(config, seed) if spec is None else ProblemSession.rebuild(config, seed, spec)
     problem, ctx = session.problem, session.ctx
     t = clock.add("scene", t)
     skeletons = first_skeletons(problem, settings)

@@ -17,6 +17,7 @@ from pigi_sapien.motion.refine import BoundPlan, Budget, refiner
 from pigi_sapien.planning.registry import PlannerDefaults
 from pigi_sapien.planning.scorers import SceneScorer, Scorer, ThresholdRule
 from pigi_sapien.planning.tamp import TampResult, batch_sorted_tamp
+from pigi_sapien.world.builder import build_scene
 from pigi_sapien.world.realise import Realised, realise
 from pigi_sapien.world.spec import SceneSpec
 
@@ -42,6 +43,15 @@ class ProblemSession:
         realised = realise(config, seed)
         problem = problem_from_spec(realised.spec)
         return ProblemSession(config, seed, realised, problem, Context.create(realised.built, seed))
+
+    @staticmethod
+    def rebuild(config: TaskConfig, seed: int, spec: SceneSpec) -> "ProblemSession":
+        """Problem `seed` in the scene a dataset recorded for it (`spec.json`: poses as physics settled them),
+        built as it is instead of sampled and settled again. Settling is PhysX stepping, whose last bits
+        differ between CPUs, so another machine can settle the same seed into other poses (or reject an
+        attempt this one kept): a recorded problem is revisited through its spec."""
+        built = build_scene(spec)
+        return ProblemSession(config, seed, Realised(spec, built), problem_from_spec(spec), Context.create(built, seed))
 
     @property
     def spec(self) -> SceneSpec:

@@ -11,11 +11,13 @@ from pigi_sapien.data.label import first_skeletons, label_problem
 from pigi_sapien.data.record import LABEL_FILES, ProblemRecord
 from pigi_sapien.data.settings import CERTAINTY, LabelSettings
 from pigi_sapien.data.stats import label_noise
+from pigi_sapien.data.store import open_dataset
 from pigi_sapien.domain.extract import problem_from_spec
 from pigi_sapien.motion.context import Context
 from pigi_sapien.motion.refine import ENDINGS, BoundPlan, sample_plan
-from pigi_sapien.paths import TASKS_DIR
+from pigi_sapien.paths import REPO_DIR, TASKS_DIR
 from pigi_sapien.world.realise import realise
+from pigi_sapien.world.spec import SceneSpec
 
 SMALL = LabelSettings(skeletons=6)
 
@@ -67,6 +69,31 @@ def test_a_label_the_wall_clock_cap_stops_is_marked_uncertain(pick_task: TaskCon
     capped = label_problem(pick_task, 0, LabelSettings(skeletons=2, seconds=1e-6))
     assert [(s.label, s.certainty, s.ended) for s in capped.labels] == [(0, "uncertain", "time cap")] * 2
     assert LabelSettings(seconds=1e-6).identity() == LabelSettings().identity()  # resume accepts any cap
+
+
+def _outcomes(record: ProblemRecord) -> list[tuple[object, ...]]:
+    return [(s.skeleton, s.label, s.ended, s.reason, s.samples, s.bindings) for s in record.labels]
+
+
+def test_a_recorded_scene_rebuilt_gives_the_same_labels(pick_task: TaskConfig, record: ProblemRecord) -> None:
+    rebuilt = label_problem(pick_task, 0, SMALL, SceneSpec.from_json(record.spec_json))
+    assert rebuilt.spec_json == record.spec_json and _outcomes(rebuilt) == _outcomes(record)
+    # The one difference: settling lets Fetch's head sag on its drives (1e-4 and 9e-4 rad), which the spec
+    # does not record, so a bound plan's head angles start from 0 in the rebuilt scene.
+    assert record.plan is not None and rebuilt.plan is not None
+    assert record.plan["skeleton"] == rebuilt.plan["skeleton"]
+
+
+def test_committed_labels_are_those_of_their_recorded_scene_here() -> None:
+    """A committed problem labelled on another machine: settling its seed again here gives other poses (PhysX's
+    last bits differ between CPUs), but refining its recorded scene gives its committed labels."""
+    folder = open_dataset(REPO_DIR / "datasets" / "two_fridge_pick" / "train")
+    config = TaskConfig.model_validate(folder.identity["task"])
+    committed = folder.read(0)
+    again = label_problem(config, 0, SMALL, SceneSpec.from_json(committed.spec_json))
+    assert _outcomes(again) == [
+        (s.skeleton, s.label, s.ended, s.reason, s.samples, s.bindings) for s in committed.labels[: SMALL.skeletons]
+    ]
 
 
 def test_a_skeleton_refines_the_same_whatever_was_refined_before(pick_task: TaskConfig) -> None:
