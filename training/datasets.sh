@@ -12,16 +12,17 @@ OPTS=(--backend "${BACKEND:-local}")
 gen() { "$PIGI" generate "$1" -n "$2" --seed "$3" --out "$4" "${OPTS[@]}"; }
 
 # The authors' first-solution labels on the first 50 training problems, for the label-noise figure
-# (`pigi dataset stats datasets/TASK/train_solutions --against datasets/TASK/train`).
-gen_solutions() { "$PIGI" generate "$1" -n 50 --seed 0 --labels solutions --out "$2" "${OPTS[@]}"; }
+# (`pigi dataset stats datasets/TASK/train_solutions --against datasets/TASK/train`): in the training set's
+# own scenes (`--scenes`), since another machine can settle a seed into another scene.
+gen_solutions() { "$PIGI" generate "$1" -n 50 --seed 0 --labels solutions --scenes "$3" --out "$2" "${OPTS[@]}"; }
 
 # Training sets: the training instances.
 gen tasks/two_fridge_pick.yaml       150 0 datasets/two_fridge_pick/train
 gen tasks/one_fridge_table_pick.yaml 150 0 datasets/one_fridge_table_pick/train
 gen tasks/two_fridge_in.yaml         300 0 datasets/two_fridge_in/train
-gen_solutions tasks/two_fridge_in.yaml datasets/two_fridge_in/train_solutions
+gen_solutions tasks/two_fridge_in.yaml datasets/two_fridge_in/train_solutions datasets/two_fridge_in/train
 gen tasks/one_fridge_table_in.yaml   300 0 datasets/one_fridge_table_in/train
-gen_solutions tasks/one_fridge_table_in.yaml datasets/one_fridge_table_in/train_solutions
+gen_solutions tasks/one_fridge_table_in.yaml datasets/one_fridge_table_in/train_solutions datasets/one_fridge_table_in/train
 
 # Test sets: the same instances, held-out instances, an unseen category (staplers), real fridges.
 for task in two_fridge_pick one_fridge_table_pick two_fridge_in one_fridge_table_in; do

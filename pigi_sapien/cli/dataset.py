@@ -4,8 +4,12 @@ import argparse
 import json
 import logging
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from pigi_sapien.errors import PigiError
+
+if TYPE_CHECKING:
+    from pigi_sapien.config.task import TaskConfig
 
 log = logging.getLogger(__name__)
 
@@ -36,12 +40,13 @@ def cmd_generate(args: argparse.Namespace) -> int:
     layout_spec(config, args.seed)  # a task whose models are missing fails here, before the output is made
     workers = args.workers
     seeds = list(range(args.seed, args.seed + args.n))
-    want = identity(config, args.seed, settings)
+    scenes = _recorded_scenes(args.scenes, config, seeds) if args.scenes else None
+    want = identity(config, args.seed, settings, scenes)
     check_dataset_target(args.out, want)
     if args.backend == "ray":
         connect_ray(args.address, workers)  # a wrong address fails here, before the output is made
     with create_or_resume(args.out, want) as folder:
-        report = generate(folder, config, seeds, settings, workers, args.backend, args.address)
+        report = generate(folder, config, seeds, settings, workers, args.backend, args.address, scenes=scenes)
     counts = report.counts
     rate = report.labelled / report.seconds * 3600 if report.seconds > 0 else 0.0
     print(
@@ -51,6 +56,22 @@ def cmd_generate(args: argparse.Namespace) -> int:
         + (f"; {len(report.skipped)} seeds without a valid scene" if report.skipped else "")
     )
     return 0
+
+
+def _recorded_scenes(path: str, config: "TaskConfig", seeds: list[int]) -> dict[int, str]:
+    """Each seed's `spec.json` from the dataset at `path`, which must be of the same task config and hold
+    every seed: a scene settles differently on another machine, so two datasets of one machine or many
+    describe the same problems only if one takes its scenes from the other."""
+    from pigi_sapien.data.store import open_dataset
+
+    source = open_dataset(path)
+    if source.identity.get("task") != config.model_dump(mode="json"):
+        raise PigiError(f"--scenes {path}: its task config is not this task's ({source.identity['task']['task']})")
+    have = set(source.seeds())
+    missing = [s for s in seeds if s not in have]
+    if missing:
+        raise PigiError(f"--scenes {path}: has no problem {missing[0]} ({len(missing)} of the seeds missing)")
+    return {seed: source.read(seed).spec_json for seed in seeds}
 
 
 def cmd_dataset(args: argparse.Namespace) -> int:
@@ -124,6 +145,11 @@ def _stats(args: argparse.Namespace) -> int:
             f"0 labels ({100 * noise['noise_share_of_zeros']:.1f}%) are skeletons refinement binds, on "
             f"{noise['problems']} problems; {100 * noise['feasible_labelled_zero_share']:.1f}% of the feasible "
             "skeletons are labelled 0"
+            + (
+                f"; {noise['problems_in_another_scene']} problems left out: their scenes differ"
+                if noise["problems_in_another_scene"]
+                else ""
+            )
         )
     return 0
 

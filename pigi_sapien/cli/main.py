@@ -106,6 +106,12 @@ def build_parser() -> OneLineParser:
     p.add_argument("--address", default=None, help="for --backend ray: a running cluster (default: a local Ray)")
     p.add_argument("--no-share", action="store_true", help="refine every skeleton from scratch (same labels)")
     p.add_argument(
+        "--scenes",
+        default=None,
+        metavar="DATASET",
+        help="label the scenes this dataset of the same task recorded for the seeds, instead of sampling them",
+    )
+    p.add_argument(
         "--cap",
         type=positive_seconds,
         default=labels.seconds,

@@ -6,6 +6,7 @@ files: the same seeds give the same bytes whatever the back-end and worker count
 """
 
 import ctypes
+import hashlib
 import logging
 import os
 import signal
@@ -27,20 +28,28 @@ from pigi_sapien.data.stats import ProblemSummary, label_counts, timing
 from pigi_sapien.data.store import FORMAT, DatasetFolder, label_digest
 from pigi_sapien.errors import PigiError
 from pigi_sapien.paths import REPO_DIR
+from pigi_sapien.world.spec import SceneSpec
 
 log = logging.getLogger(__name__)
 # What a worker sends back: the record, or the reason its seed has no scene (a config that cannot be met).
 Outcome = tuple[int, ProblemRecord | None, str]
 
 
-def identity(config: TaskConfig, first_seed: int, settings: LabelSettings) -> dict[str, Any]:
-    """What a dataset's labels depend on, recorded in `dataset.json` and checked when a run resumes."""
-    return {
+def identity(
+    config: TaskConfig, first_seed: int, settings: LabelSettings, scenes: dict[int, str] | None = None
+) -> dict[str, Any]:
+    """What a dataset's labels depend on, recorded in `dataset.json` and checked when a run resumes. With
+    `scenes` (seed -> a recorded `spec.json`), the digest of those scenes as well."""
+    out = {
         "format": FORMAT,
         "task": config.model_dump(mode="json"),
         "first_seed": first_seed,
         "settings": settings.identity(),
     }
+    if scenes is not None:
+        text = "\n".join(f"{seed}:{spec}" for seed, spec in sorted(scenes.items()))
+        out["scenes"] = hashlib.sha256(text.encode()).hexdigest()
+    return out
 
 
 def code_version() -> str:
@@ -63,13 +72,15 @@ def code_version() -> str:
 class _Labeller:
     """A worker's state: the validated task and settings (caches of models and robot stay warm across seeds)."""
 
-    def __init__(self, config_data: dict[str, Any], settings: LabelSettings) -> None:
+    def __init__(self, config_data: dict[str, Any], settings: LabelSettings, scenes: dict[int, str] | None) -> None:
         self.config = TaskConfig.model_validate(config_data)
         self.settings = settings
+        self.scenes = scenes or {}  # seed -> a recorded spec.json to label instead of sampling the seed's scene
 
     def label(self, seed: int) -> Outcome:
+        spec = SceneSpec.from_json(self.scenes[seed]) if seed in self.scenes else None
         try:
-            return seed, label_problem(self.config, seed, self.settings), ""
+            return seed, label_problem(self.config, seed, self.settings, spec), ""
         except PigiError as exc:  # the seed has no valid scene: recorded, not retried
             return seed, None, str(exc)
 
@@ -77,11 +88,11 @@ class _Labeller:
 _worker: _Labeller | None = None
 
 
-def _init_local(config_data: dict[str, Any], settings: LabelSettings) -> None:
+def _init_local(config_data: dict[str, Any], settings: LabelSettings, scenes: dict[int, str] | None) -> None:
     global _worker
     _die_with_parent()
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
-    _worker = _Labeller(config_data, settings)
+    _worker = _Labeller(config_data, settings, scenes)
 
 
 def _label_local(seed: int) -> Outcome:
@@ -98,16 +109,24 @@ def _die_with_parent() -> None:
         pass
 
 
-def _local(config: TaskConfig, settings: LabelSettings, seeds: list[int], workers: int) -> Iterator[Outcome]:
+def _local(
+    config: TaskConfig, settings: LabelSettings, seeds: list[int], workers: int, scenes: dict[int, str] | None
+) -> Iterator[Outcome]:
     import multiprocessing
 
     context = multiprocessing.get_context("spawn")
-    with context.Pool(workers, _init_local, (config.model_dump(mode="json"), settings), maxtasksperchild=None) as pool:
+    initargs = (config.model_dump(mode="json"), settings, scenes)
+    with context.Pool(workers, _init_local, initargs, maxtasksperchild=None) as pool:
         yield from pool.imap_unordered(_label_local, seeds)
 
 
 def _ray(
-    config: TaskConfig, settings: LabelSettings, seeds: list[int], workers: int | None, address: str | None
+    config: TaskConfig,
+    settings: LabelSettings,
+    seeds: list[int],
+    workers: int | None,
+    address: str | None,
+    scenes: dict[int, str] | None,
 ) -> Iterator[Outcome]:
     """One actor per worker (default: per CPU of the cluster), each with one CPU and warm caches."""
     import ray
@@ -119,7 +138,7 @@ def _ray(
         available = int(ray.cluster_resources().get("CPU", 1))
         count = min(workers or available, available)
         actor = ray.remote(num_cpus=1)(_Labeller)
-        actors = [actor.remote(config.model_dump(mode="json"), settings) for _ in range(max(1, count))]
+        actors = [actor.remote(config.model_dump(mode="json"), settings, scenes) for _ in range(max(1, count))]
         pool = ActorPool(actors)
         yield from pool.map_unordered(lambda a, seed: a.label.remote(seed), seeds)
     finally:
@@ -173,9 +192,11 @@ def generate(
     backend: Backend = "local",
     address: str | None = None,
     progress: bool = True,
+    scenes: dict[int, str] | None = None,
 ) -> GenerateReport:
     """Label every seed the dataset lacks and store each as it arrives; the manifest follows each one.
-    `workers`: processes (default one per core), or Ray actors (default one per CPU of the cluster)."""
+    `workers`: processes (default one per core), or Ray actors (default one per CPU of the cluster).
+    `scenes`: seed -> a recorded `spec.json` (another dataset's) to label instead of sampling the seed."""
     start = time.perf_counter()
     code = code_version()
     have = set(folder.seeds())
@@ -187,9 +208,9 @@ def generate(
         log.warning("resuming: %d of %d problems already there", len(seeds) - len(todo), len(seeds))
     outcomes: Iterator[Outcome] = iter(())  # nothing to do: no workers started
     if todo and backend == "local":
-        outcomes = _local(config, settings, todo, workers or cpu_count())
+        outcomes = _local(config, settings, todo, workers or cpu_count(), scenes)
     elif todo:
-        outcomes = _ray(config, settings, todo, workers, address)
+        outcomes = _ray(config, settings, todo, workers, address, scenes)
     bar = tqdm(total=len(todo), unit="problem", disable=not progress or not todo, dynamic_ncols=True)
     labelled = 0
     try:

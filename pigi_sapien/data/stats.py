@@ -113,11 +113,15 @@ def timing(summaries: Iterable[ProblemSummary]) -> dict[str, Any]:
 
 
 def label_noise(solutions: Iterable[ProblemRecord], refined: dict[int, ProblemRecord]) -> dict[str, Any]:
-    """How many of the first-solution labels' 0s real refinement binds, on the problems both datasets hold."""
-    zeros = bound_zeros = feasible = feasible_zero = problems = 0
+    """How many of the first-solution labels' 0s real refinement binds, on the problems both datasets hold in
+    the same scene (a seed settled on another machine can be another scene: `pigi generate --scenes`)."""
+    zeros = bound_zeros = feasible = feasible_zero = problems = other_scene = 0
     for record in solutions:
         other = refined.get(record.seed)
         if other is None:
+            continue
+        if other.spec_json != record.spec_json:
+            other_scene += 1
             continue
         truth = {s.skeleton.canonical(): s.label for s in other.labels}
         problems += 1
@@ -132,6 +136,7 @@ def label_noise(solutions: Iterable[ProblemRecord], refined: dict[int, ProblemRe
                 feasible_zero += real
     return {
         "problems": problems,
+        "problems_in_another_scene": other_scene,  # left out
         "zero_labels": zeros,
         "zero_labels_refinement_binds": bound_zeros,
         "noise_share_of_zeros": round(bound_zeros / zeros, 4) if zeros else 0.0,

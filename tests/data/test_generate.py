@@ -121,6 +121,29 @@ def test_resuming_with_other_settings_is_refused_and_changes_nothing(reference: 
     assert _labels(out) == before
 
 
+def test_scenes_from_another_dataset_are_labelled_as_recorded(reference: Path, tmp_path: Path) -> None:
+    """`--scenes`: a solutions-mode dataset of the refine dataset's own scenes, whatever machine sampled them."""
+    out = tmp_path / "solutions"
+    args = [TASK, "-n", "2", "--skeletons", "4", "--seed", "5", "--labels", "solutions", "--out", str(out)]
+    assert main(["generate", *args, "--workers", "1", "--scenes", str(reference)]) == 0
+    ours, theirs = _labels(out), _labels(reference)
+    for seed in ("000005", "000006"):
+        assert ours[f"{seed}/spec.json"] == theirs[f"{seed}/spec.json"]
+    assert json.loads((out / "dataset.json").read_text())["scenes"]
+
+
+@pytest.mark.parametrize("setup", ["missing_seeds", "other_task"])
+def test_scenes_of_other_seeds_or_another_task_are_refused_before_anything_is_written(
+    reference: Path, tmp_path: Path, setup: str
+) -> None:
+    task, seed = (TASK, "3") if setup == "missing_seeds" else ("tasks/two_fridge_in.yaml", "5")
+    out = tmp_path / "ds"
+    result = _pigi("generate", task, "-n", "2", "--seed", seed, "--scenes", str(reference), "--out", str(out))
+    message = "has no problem 3" if setup == "missing_seeds" else "its task config is not this task's"
+    assert result.returncode == 2 and message in result.stderr and len(result.stderr.strip().splitlines()) == 1
+    assert not out.exists()
+
+
 @pytest.mark.parametrize(
     ("setup", "message"),
     [

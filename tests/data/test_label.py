@@ -1,5 +1,6 @@
 """Labels come from real refinement and are a function of (task, seed, skeleton, settings)."""
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -141,6 +142,9 @@ def test_label_noise_counts_the_first_solution_zeros_that_refinement_binds(
     assert noise["zero_labels_refinement_binds"] == record.feasible - 1
     assert noise["feasible_skeletons"] == record.feasible
     assert label_noise([solutions], {1: record})["problems"] == 0  # only problems both datasets hold
+    elsewhere = dataclasses.replace(record, spec_json=record.spec_json.replace('"attempt": 0', '"attempt": 9'))
+    other = label_noise([solutions], {0: elsewhere})  # the same seed settled into another scene: not compared
+    assert other["problems"] == 0 and other["problems_in_another_scene"] == 1
 
 
 def test_staplers_replace_the_food_in_the_unseen_category_split() -> None:
