@@ -18,7 +18,7 @@ from collections import Counter
 from typing import Any
 
 from pigi_sapien.config.task import TaskConfig
-from pigi_sapien.data.store import open_dataset, problem_name
+from pigi_sapien.data.store import open_dataset
 from pigi_sapien.world.realise import realise
 
 
@@ -51,7 +51,7 @@ def main() -> None:
     distances: list[float] = []
     for seed in folder.seeds()[:: args.every]:
         record = folder.read(seed)
-        code = str(json.loads((folder.problems / problem_name(seed) / "run.json").read_text()).get("code", "?"))
+        code = str(record.run.get("code", "?"))
         verdict, moved = compare(json.loads(record.spec_json), json.loads(realise(config, seed).spec.to_json()))
         counts[(verdict, code)] += 1
         if verdict == "poses differ":

@@ -2,6 +2,7 @@
 
 import dataclasses
 import json
+from collections.abc import Sequence
 from pathlib import Path
 
 import pytest
@@ -9,7 +10,7 @@ import pytest
 from pigi_sapien.config.task import TaskConfig, load_task
 from pigi_sapien.data.images import problem_images
 from pigi_sapien.data.label import first_skeletons, label_problem
-from pigi_sapien.data.record import LABEL_FILES, ProblemRecord
+from pigi_sapien.data.record import LABEL_FILES, ProblemRecord, SkeletonLabel
 from pigi_sapien.data.settings import CERTAINTY, LabelSettings
 from pigi_sapien.data.stats import label_noise
 from pigi_sapien.data.store import open_dataset
@@ -72,13 +73,13 @@ def test_a_label_the_wall_clock_cap_stops_is_marked_uncertain(pick_task: TaskCon
     assert LabelSettings(seconds=1e-6).identity() == LabelSettings().identity()  # resume accepts any cap
 
 
-def _outcomes(record: ProblemRecord) -> list[tuple[object, ...]]:
-    return [(s.skeleton, s.label, s.ended, s.reason, s.samples, s.bindings) for s in record.labels]
+def _outcomes(labels: Sequence[SkeletonLabel]) -> list[tuple[object, ...]]:
+    return [(s.skeleton, s.label, s.ended, s.reason, s.samples, s.bindings) for s in labels]
 
 
 def test_a_recorded_scene_rebuilt_gives_the_same_labels(pick_task: TaskConfig, record: ProblemRecord) -> None:
     rebuilt = label_problem(pick_task, 0, SMALL, SceneSpec.from_json(record.spec_json))
-    assert rebuilt.spec_json == record.spec_json and _outcomes(rebuilt) == _outcomes(record)
+    assert rebuilt.spec_json == record.spec_json and _outcomes(rebuilt.labels) == _outcomes(record.labels)
     # The one difference: settling lets Fetch's head sag on its drives (1e-4 and 9e-4 rad), which the spec
     # does not record, so a bound plan's head angles start from 0 in the rebuilt scene.
     assert record.plan is not None and rebuilt.plan is not None
@@ -92,9 +93,7 @@ def test_committed_labels_are_those_of_their_recorded_scene_here() -> None:
     config = TaskConfig.model_validate(folder.identity["task"])
     committed = folder.read(0)
     again = label_problem(config, 0, SMALL, SceneSpec.from_json(committed.spec_json))
-    assert _outcomes(again) == [
-        (s.skeleton, s.label, s.ended, s.reason, s.samples, s.bindings) for s in committed.labels[: SMALL.skeletons]
-    ]
+    assert _outcomes(again.labels) == _outcomes(committed.labels[: SMALL.skeletons])
 
 
 def test_a_skeleton_refines_the_same_whatever_was_refined_before(pick_task: TaskConfig) -> None:
