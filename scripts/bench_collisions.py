@@ -2,8 +2,8 @@
 
 Labels one problem's first skeletons while recording every configuration `CollisionWorld.collisions` is asked
 about with nothing held, then replays them in the problem's initial scene and prints, per check, the median
-over repeats of: the whole check, mplib placing the robot's shapes (`set_qpos`), reading their poses back
-and bounding them (`RobotShapes.place`), and the box tests plus FCL's narrow phase (the rest). Also prints
+over repeats of: the whole check, mplib placing the robot's shapes (`set_qpos`), the compiled chain and
+boxes (the rest of `RobotShapes.place`), and the compiled pair tests plus FCL's narrow phase (the rest). Also prints
 how many checks labelling made and how many asked about a configuration asked before (a cache's best case).
 
     .venv/bin/python scripts/bench_collisions.py [--task tasks/one_fridge_table_in.yaml] [--seed 1]
@@ -81,8 +81,8 @@ def main() -> None:
     print(f"replayed {len(qs)} configurations x {args.repeats}, microseconds per check (median of repeats):")
     print(f"  whole check             {whole:7.1f}")
     print(f"  mplib set_qpos          {set_qpos:7.1f}")
-    print(f"  read poses, bound       {place - set_qpos:7.1f}")
-    print(f"  box tests, narrow phase {whole - place:7.1f}")
+    print(f"  chain and boxes         {place - set_qpos:7.1f}")
+    print(f"  pair tests, narrow phase{whole - place:7.1f}")
 
 
 if __name__ == "__main__":

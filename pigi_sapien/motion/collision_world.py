@@ -19,7 +19,7 @@ import numpy as np
 import sapien
 from mplib.pymp.collision_detection import fcl
 
-from pigi_sapien.motion.shapes import Obstacles, RobotShapes, collide, local_box, pose_vector, world_box
+from pigi_sapien.motion.shapes import Obstacles, RigidPieces, RobotShapes, collide, local_box, pose_vector, world_box
 from pigi_sapien.robot.fetch import BODY_LINKS, END_EFFECTOR, HAND_LINKS, MOBILE_BASE_LINKS, fetch_files
 from pigi_sapien.world.builder import BuiltScene
 
@@ -29,6 +29,10 @@ def _planner() -> mplib.Planner:
     """One planner per process: building it parses the robot (about 3 s)."""
     files = fetch_files()
     return mplib.Planner(urdf=str(files.planning_urdf), srdf=str(files.srdf), move_group=END_EFFECTOR)
+
+
+def robot_shapes(planner: mplib.Planner) -> RobotShapes:
+    return RobotShapes(planner.robot, fetch_files().planning_urdf)
 
 
 @dataclass(frozen=True)
@@ -119,7 +123,7 @@ def _vertices(hand: list[tuple[str, _Piece, fcl.CollisionObject]]) -> np.ndarray
 def hand_height() -> float:
     """How tall Fetch's hand is, wrist included, held level (metres): what a compartment must clear."""
     planner = _planner()
-    robot = RobotShapes(planner.robot)
+    robot = robot_shapes(planner)
     z = _vertices(_hand_model(planner, robot, np.zeros(len(planner.user_joint_names))))[:, 2]
     return float(z.max() - z.min())
 
@@ -150,19 +154,22 @@ class CollisionWorld:
         self.deadline: float | None = None
         self.log = CheckLog()
         self.planner = _planner()
-        self.robot = RobotShapes(self.planner.robot)
+        self.robot = robot_shapes(self.planner)
         self.joint_names: list[str] = list(self.planner.user_joint_names)
         sapien_names = [j.name for j in built.robot.active_joints]
         self._to_mplib = np.array([sapien_names.index(n) for n in self.joint_names])
         # Geometry is built once per entity; syncing only moves it.
         self._pieces = {name: [_pieces(e) for e in entities] for name, entities in built.segments.items()}
         self._placed: dict[str, list[_Placed]] = {}
-        self._groups: dict[str, tuple[list[fcl.CollisionObject], np.ndarray, np.ndarray]] = {}  # per object
+        self._groups: dict[str, Obstacles] = {}  # per object
         # Each entity's pieces as last placed, with the pose (p, q) they were placed at.
         self._entity_cache: dict[tuple[str, int], tuple[tuple[float, ...], list[_Placed]]] = {}
         self.obstacles = Obstacles.empty()
         self.held: str | None = None
         self._held: list[tuple[_Piece, fcl.CollisionObject, np.ndarray]] = []  # piece, object, pose in gripper
+        self._held_pieces = RigidPieces([], np.zeros((0, 3)), np.zeros((0, 3)))
+        # The hand's shapes by finger opening (0.1 mm): (link, FCL object, pose in the gripper frame), for culling.
+        self._hand_pieces: dict[int, tuple[list[tuple[str, fcl.CollisionObject, np.ndarray]], RigidPieces]] = {}
         self._q0 = self.from_sapien(built.robot.get_qpos())
         self._hands: dict[int, list[tuple[str, _Piece, fcl.CollisionObject]]] = {}  # by finger opening, 0.1 mm
         self._hand_vertices: dict[int, np.ndarray] = {}  # the hand's hull vertices in the gripper frame, likewise
@@ -189,19 +196,21 @@ class CollisionWorld:
             self._placed.pop(name, None)
             if name == self.held:
                 continue
-            placed = [self._place_entity(name, i, entity) for i, entity in enumerate(self.built.segments[name])]
-            self._placed[name] = [p for pieces in placed for p in pieces]
-            self._groups[name] = (
-                [p.object for p in self._placed[name]],
-                np.array([p.centre for p in self._placed[name]]).reshape(-1, 3),
-                np.array([p.half for p in self._placed[name]]).reshape(-1, 3),
+            entities = enumerate(self.built.segments[name])
+            placed = [p for i, entity in entities for p in self._place_entity(name, i, entity)]
+            self._placed[name] = placed
+            self._groups[name] = Obstacles(
+                [p.object for p in placed],
+                [name] * len(placed),
+                np.array([p.centre for p in placed]).reshape(-1, 3),
+                np.array([p.half for p in placed]).reshape(-1, 3),
             )
-        groups = [(name, self._groups[name]) for name in self._placed]
+        groups = [self._groups[name] for name in self._placed]
         self.obstacles = Obstacles(
-            [o for _, (objects, _, _) in groups for o in objects],
-            [name for name, (objects, _, _) in groups for _ in objects],
-            np.concatenate([centres for _, (_, centres, _) in groups]) if groups else np.zeros((0, 3)),
-            np.concatenate([halves for _, (_, _, halves) in groups]) if groups else np.zeros((0, 3)),
+            [o for g in groups for o in g.objects],
+            [owner for g in groups for owner in g.owners],
+            np.concatenate([g.centres for g in groups]) if groups else np.zeros((0, 3)),
+            np.concatenate([g.halves for g in groups]) if groups else np.zeros((0, 3)),
         )
 
     def _place_entity(self, name: str, index: int, entity: sapien.Entity) -> list[_Placed]:
@@ -231,10 +240,16 @@ class CollisionWorld:
             for piece in pieces:
                 in_gripper = (world_to_gripper * entity.pose * piece.local_pose).to_transformation_matrix()
                 self._held.append((piece, _place(piece, entity.pose).object, in_gripper))
+        self._held_pieces = RigidPieces(
+            [m for _, _, m in self._held],
+            np.array([p.centre for p, _, _ in self._held]),
+            np.array([p.half for p, _, _ in self._held]),
+        )
 
     def detach(self) -> None:
         food, self.held = self.held, None
         self._held = []
+        self._held_pieces = RigidPieces([], np.zeros((0, 3)), np.zeros((0, 3)))
         if food is not None:
             self.sync([food])
 
@@ -249,9 +264,9 @@ class CollisionWorld:
         Obstacles whose names start with an entry of `ignore` do not count; with `ignore_held`, contacts
         of the held object do not count either (it may touch its support while being lifted)."""
         self._check_time()
-        centres = self.robot.place(q)
-        found = {(link, "self"): Collision(link, "self") for link in self.robot.self_contacts(centres)}
-        for link, owner in self.robot.contacts(centres, self.obstacles):
+        self.robot.place(q)
+        found = {(link, "self"): Collision(link, "self") for link in self.robot.self_contacts()}
+        for link, owner in self.robot.contacts(self.obstacles):
             if not _ignored(owner, ignore):
                 found[(link, owner)] = Collision(link, owner)
         if self.held is not None and not ignore_held:
@@ -265,9 +280,9 @@ class CollisionWorld:
         """Scene objects the robot's body (base, torso, head; not the arm) touches at q: a base sample
         that fails this needs no IK. With `base_only`, those the wheeled base alone touches."""
         self._check_time()
-        centres = self.robot.place(q)
+        self.robot.place(q)
         links = self._mobile_base if base_only else self._body
-        owners = sorted({owner for _, owner in self.robot.contacts(centres, self.obstacles, links)})
+        owners = sorted({owner for _, owner in self.robot.contacts(self.obstacles, links)})
         self.log.touched.update(owners)
         return owners
 
@@ -289,15 +304,24 @@ class CollisionWorld:
         return sorted(hits)
 
     def _held_collisions(self, q: np.ndarray) -> list[Collision]:
+        """Contacts of the held food at q (the robot placed at q): pairs culled at the chain's gripper frame,
+        the food's FCL shapes then placed, for the pairs left, where mplib's model puts the gripper."""
+        close = self._held_pieces.candidates(self.robot.link_frame(END_EFFECTOR), self.obstacles)
+        if not len(close):
+            return []
         gripper = self.end_effector_pose(q).to_transformation_matrix()
         hits: set[str] = set()
-        for piece, obj, in_gripper in self._held:
-            m = gripper @ in_gripper
-            obj.set_transformation(pose_vector(sapien.Pose(m)))
-            for k in self.obstacles.near(*piece.box(m)):
-                owner = self.obstacles.owners[k]
-                if owner not in hits and collide(obj, self.obstacles.objects[k]):
-                    hits.add(owner)
+        placed = -1
+        for p, k in close:
+            _, obj, in_gripper = self._held[p]
+            owner = self.obstacles.owners[k]
+            if owner in hits:
+                continue
+            if p != placed:
+                obj.set_transformation(pose_vector(sapien.Pose(gripper @ in_gripper)))
+                placed = p
+            if collide(obj, self.obstacles.objects[k]):
+                hits.add(owner)
         return [Collision(f"held:{self.held}", owner) for owner in sorted(hits)]
 
     def _hand_model(self, q: np.ndarray) -> list[tuple[str, _Piece, fcl.CollisionObject]]:
@@ -333,22 +357,30 @@ class CollisionWorld:
         that fails this check is rejected before IK, whatever the base and arm."""
         self._check_time()
         frame = gripper.to_transformation_matrix()
-        shapes = [
-            (link, piece, obj, frame @ piece.local_pose.to_transformation_matrix())
-            for link, piece, obj in self._hand_at(fingers)
-        ]
+        key = round(fingers * 1e4)
+        if key not in self._hand_pieces:
+            hand = self._hand_at(fingers)
+            locals_ = [piece.local_pose.to_transformation_matrix() for _, piece, _ in hand]
+            members = [(link, obj, local) for (link, _, obj), local in zip(hand, locals_, strict=True)]
+            pieces = RigidPieces(
+                locals_, np.array([p.centre for _, p, _ in hand]), np.array([p.half for _, p, _ in hand])
+            )
+            self._hand_pieces[key] = (members, pieces)
+        groups = [self._hand_pieces[key]]
         if held and self.held is not None:
-            shapes += [(f"held:{self.held}", piece, obj, frame @ in_gripper) for piece, obj, in_gripper in self._held]
+            groups.append(([(f"held:{self.held}", obj, local) for _, obj, local in self._held], self._held_pieces))
         found: dict[tuple[str, str], Collision] = {}
-        for link, piece, obj, m in shapes:
-            obj.set_transformation(pose_vector(sapien.Pose(m)))
-            for k in self.obstacles.near(*piece.box(m)):
+        for members, pieces in groups:
+            placed = -1
+            for p, k in pieces.candidates(frame, self.obstacles):
+                link, obj, local = members[p]
                 owner = self.obstacles.owners[k]
-                if (
-                    (link, owner) not in found
-                    and not _ignored(owner, ignore)
-                    and collide(obj, self.obstacles.objects[k])
-                ):
+                if (link, owner) in found or _ignored(owner, ignore):
+                    continue
+                if p != placed:
+                    obj.set_transformation(pose_vector(sapien.Pose(frame @ local)))
+                    placed = p
+                if collide(obj, self.obstacles.objects[k]):
                     found[(link, owner)] = Collision(link, owner)
         self.log.touched.update(owner for _, owner in found)
         return list(found.values())

@@ -7,6 +7,7 @@ import numpy as np
 import sapien
 
 from pigi_sapien.motion.collision_world import CollisionWorld
+from pigi_sapien.motion.threads import single_threaded_blas
 from pigi_sapien.world.builder import BuiltScene
 
 
@@ -38,6 +39,7 @@ class Context:
 
     @staticmethod
     def create(built: BuiltScene, seed: int) -> "Context":
+        single_threaded_blas()
         world = CollisionWorld(built)
         q = world.from_sapien(built.robot.get_qpos())
         return Context(built, world, q, np.random.default_rng(seed), seed=seed)

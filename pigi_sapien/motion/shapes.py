@@ -3,7 +3,10 @@
 mplib 0.1.1's PlanningWorld runs FCL's narrow phase on every robot-link/obstacle pair and every enabled
 self-collision pair (161 for Fetch), ~0.5 ms per configuration in our kitchens. Culling the pairs whose
 axis-aligned bounding boxes are apart first gives the same contacts (tests/motion/test_collision_world.py
-checks this against mplib on random configurations) for a fraction of the cost.
+checks this against mplib on random configurations) for a fraction of the cost. The boxes come from a
+compiled forward kinematics (`robot_chain.py`) and are tested by compiled loops (`box_cull.py`): in numpy,
+reading the shapes' poses back and testing their boxes was ~80 % of a check's time, per-call overhead on
+arrays of a few rows (`scripts/bench_collisions.py` splits a check's time).
 
 Boxes rather than spheres: a real fridge's hollow body is hundreds of thin wall pieces, whose bounding
 spheres are as wide as the wall; with spheres, an arm reaching into one met ~70 pieces per check
@@ -11,11 +14,15 @@ spheres are as wide as the wall; with spheres, an arm reaching into one met ~70 
 """
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import mplib
 import numpy as np
 import sapien
 from mplib.pymp.collision_detection import fcl
+
+from pigi_sapien.motion.box_cull import obstacle_candidates, self_candidates, shape_boxes
+from pigi_sapien.motion.robot_chain import link_frames, load_chain
 
 REQUEST = fcl.CollisionRequest()
 
@@ -74,62 +81,109 @@ class Obstacles:
         return overlap(self.centres, self.halves, centre, half).nonzero()[0]
 
 
-def world_boxes(
-    objects: list[fcl.CollisionObject], local_centres: np.ndarray, local_halves: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """World-frame boxes (centres, half-extents) bounding objects at their current transforms."""
-    rotations = np.array([o.get_rotation() for o in objects])
-    translations = np.array([o.get_translation() for o in objects])
-    centres = np.einsum("nij,nj->ni", rotations, local_centres) + translations
-    return centres, np.einsum("nij,nj->ni", np.abs(rotations), local_halves)
-
-
 class RobotShapes:
-    """The robot's collision shapes as mplib's model places them, with the self-collision pairs its SRDF leaves."""
+    """The robot's collision shapes as mplib's model places them, with the self-collision pairs its SRDF leaves.
 
-    def __init__(self, robot: mplib.pymp.ArticulatedModel) -> None:
+    Their boxes come from the URDF's chain (`robot_chain.py`) and the pair tests from `box_cull.py`, both
+    compiled; FCL's narrow phase runs on the shapes mplib places, for the pairs those tests leave."""
+
+    def __init__(self, robot: mplib.pymp.ArticulatedModel, urdf: Path) -> None:
         self.robot = robot
         model = robot.get_fcl_model()
         self.objects: list[fcl.CollisionObject] = list(model.get_collision_objects())
         self.links: list[str] = list(model.get_collision_link_names())
         boxes = [local_box(o.get_collision_geometry()) for o in self.objects]
-        self.local_centres = np.array([c for c, _ in boxes])
-        self.local_halves = np.array([h for _, h in boxes])
+        self.local_centres = np.array([c for c, _ in boxes]).reshape(-1, 3)
+        self.local_halves = np.array([h for _, h in boxes]).reshape(-1, 3)
         self.pairs = np.array(model.get_collision_pairs(), dtype=np.int64).reshape(-1, 2)
+        self.chain = load_chain(urdf, list(robot.get_user_joint_names()))
+        self._shape_links = np.array([self.chain.names.index(link) for link in self.links], dtype=np.int64)
+        base = np.asarray(robot.get_base_pose(), dtype=np.float64)
+        self._base = sapien.Pose(base[:3], base[3:]).to_transformation_matrix().astype(np.float64)
+        self._frames = np.empty((len(self.chain.names), 4, 4))
+        # Each shape's pose in its link's frame, from one placement (mplib's collision origins).
+        q0 = np.zeros(len(robot.get_user_joint_names()))
+        self.robot.set_qpos(q0, True)
+        self._link_frames(q0)
+        self._offsets = np.array(
+            [
+                np.linalg.inv(self._frames[link]) @ _matrix(o.get_rotation(), o.get_translation())
+                for link, o in zip(self._shape_links, self.objects, strict=True)
+            ]
+        ).reshape(-1, 4, 4)
+        self.rotations = np.empty((len(self.objects), 3, 3))
+        self.centres = np.empty((len(self.objects), 3))
+        self.halves = np.empty((len(self.objects), 3))
+        self._all = np.arange(len(self.objects), dtype=np.int64)
+
+    def link_frame(self, link: str) -> np.ndarray:
+        """The world frame of `link` at the last `place` (4 x 4), from the chain: for culling only."""
+        return self._frames[self.chain.names.index(link)]
+
+    def _link_frames(self, q: np.ndarray) -> None:
+        c = self.chain
+        link_frames(q, self._base, c.parents, c.kinds, c.joints, c.axes, c.origins, self._frames)
 
     def place(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Put the shapes at configuration q (full, mplib order); their world boxes (centres, halves)."""
-        self.robot.set_qpos(np.asarray(q, dtype=np.float64), True)
-        return world_boxes(self.objects, self.local_centres, self.local_halves)
+        q = np.asarray(q, dtype=np.float64)
+        self.robot.set_qpos(q, True)
+        self._link_frames(q)
+        shape_boxes(
+            self._frames,
+            self._shape_links,
+            self._offsets,
+            self.local_centres,
+            self.local_halves,
+            self.rotations,
+            self.centres,
+            self.halves,
+        )
+        return self.centres, self.halves
 
-    def self_contacts(self, boxes: tuple[np.ndarray, np.ndarray]) -> list[str]:
+    def self_contacts(self) -> list[str]:
         """Links in collision with another link of the robot (at the last `place`)."""
-        centres, halves = boxes
-        a, b = self.pairs[:, 0], self.pairs[:, 1]
-        close = overlap(centres[a], halves[a], centres[b], halves[b])
-        return [self.links[i] for i, j in self.pairs[close] if collide(self.objects[i], self.objects[j])]
+        close = self.pairs[self_candidates(self.pairs, self.centres, self.halves)]
+        return [self.links[i] for i, j in close if collide(self.objects[i], self.objects[j])]
 
-    def contacts(
-        self, boxes: tuple[np.ndarray, np.ndarray], obstacles: Obstacles, only: np.ndarray | None = None
-    ) -> list[tuple[str, str]]:
+    def contacts(self, obstacles: Obstacles, only: np.ndarray | None = None) -> list[tuple[str, str]]:
         """(link, obstacle owner) for every robot shape (or those where `only` is true) touching an
         obstacle (at the last `place`)."""
-        centres, halves = boxes
-        links = np.arange(len(self.objects)) if only is None else np.flatnonzero(only)
-        if not obstacles.objects or not len(links):
+        shapes = self._all if only is None else np.flatnonzero(only)
+        if not obstacles.objects or not len(shapes):
             return []
-        # Obstacles near the robot as a whole first: most of a kitchen is far from the arm.
-        low = (centres[links] - halves[links]).min(axis=0)
-        high = (centres[links] + halves[links]).max(axis=0)
-        near = obstacles.near((low + high) / 2, (high - low) / 2)
-        if not len(near):
-            return []
-        close = (
-            np.abs(centres[links, None, :] - obstacles.centres[None, near, :])
-            <= halves[links, None, :] + obstacles.halves[None, near, :]
-        ).all(axis=2)
+        close = obstacle_candidates(shapes, self.centres, self.halves, obstacles.centres, obstacles.halves)
         return [
-            (self.links[links[i]], obstacles.owners[near[k]])
-            for i, k in zip(*np.nonzero(close), strict=True)
-            if collide(self.objects[links[i]], obstacles.objects[near[k]])
+            (self.links[i], obstacles.owners[k]) for i, k in close if collide(self.objects[i], obstacles.objects[k])
         ]
+
+
+class RigidPieces:
+    """Shapes fixed to one frame (the hand's, or held food's, in the gripper frame), culled against obstacles
+    with the compiled box tests."""
+
+    def __init__(self, local_poses: list[np.ndarray], local_centres: np.ndarray, local_halves: np.ndarray) -> None:
+        n = len(local_poses)
+        self.local_poses = np.array(local_poses, dtype=np.float64).reshape(n, 4, 4)
+        self.local_centres = np.asarray(local_centres, dtype=np.float64).reshape(n, 3)
+        self.local_halves = np.asarray(local_halves, dtype=np.float64).reshape(n, 3)
+        self._index = np.arange(n, dtype=np.int64)
+        self._links = np.zeros(n, dtype=np.int64)
+        self._rotations, self._centres, self._halves = np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((n, 3))
+
+    def candidates(self, frame: np.ndarray, obstacles: Obstacles) -> np.ndarray:
+        """(piece, obstacle) index pairs whose boxes meet, the pieces' frame at `frame` (4 x 4): in order."""
+        if not len(self._index) or not obstacles.objects:
+            return np.zeros((0, 2), dtype=np.int64)
+        frames = np.asarray(frame, dtype=np.float64).reshape(1, 4, 4)
+        shape_boxes(
+            frames, self._links, self.local_poses, self.local_centres, self.local_halves,
+            self._rotations, self._centres, self._halves,
+        )  # fmt: skip
+        return obstacle_candidates(self._index, self._centres, self._halves, obstacles.centres, obstacles.halves)
+
+
+def _matrix(rotation: np.ndarray, translation: np.ndarray) -> np.ndarray:
+    m = np.eye(4)
+    m[:3, :3], m[:3, 3] = rotation, translation
+    return m

@@ -47,7 +47,7 @@ def test_sweep_radii_bound_how_far_any_robot_point_moves() -> None:
 
     files = fetch_files()
     planner = mplib.Planner(urdf=str(files.planning_urdf), srdf=str(files.srdf), move_group=END_EFFECTOR)
-    shapes = RobotShapes(planner.robot)
+    shapes = RobotShapes(planner.robot, files.planning_urdf)
     vertices = [np.asarray(o.get_collision_geometry().get_vertices()) for o in shapes.objects]  # type: ignore[attr-defined]
     names = list(planner.user_joint_names)
     weights = np.array([SWEEP_RADII.get(n, 0.0) for n in names])
