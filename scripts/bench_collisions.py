@@ -1,10 +1,12 @@
 """Benchmark: where a collision check's time goes, on the configurations refinement really checks.
 
-Labels one problem's first skeletons while recording every configuration `CollisionWorld.collisions` is asked
-about with nothing held, then replays them in the problem's initial scene and prints, per check, the median
-over repeats of: the whole check, mplib placing the robot's shapes (`set_qpos`), the compiled chain and
-boxes (the rest of `RobotShapes.place`), and the compiled pair tests plus FCL's narrow phase (the rest). Also prints
-how many checks labelling made and how many asked about a configuration asked before (a cache's best case).
+Labels one problem's first skeletons while recording every configuration `CollisionWorld.collisions` or
+`CollisionWorld.is_free` is asked about with nothing held, then replays them in the problem's initial scene and
+prints, per check, the median over repeats of: the whole check (`collisions`), mplib placing the robot's shapes
+(`set_qpos`), the compiled chain and boxes (`RobotShapes.place`, which leaves `set_qpos` to the first
+narrow-phase test), the compiled pair tests plus FCL's narrow phase (the rest); then `is_free`, the check
+motion planning makes (the same answer, without the list of contacts). Also prints how many checks labelling
+made and how many asked about a configuration asked before (a cache's best case).
 
     .venv/bin/python scripts/bench_collisions.py [--task tasks/one_fridge_table_in.yaml] [--seed 1]
 """
@@ -26,28 +28,42 @@ from pigi_sapien.paths import TASKS_DIR
 
 
 def _record(task: Path, seed: int, skeletons: int) -> tuple[list[np.ndarray], int, int]:
-    """Configurations checked with nothing held; all checks; checks of a configuration already checked."""
+    """Configurations checked with nothing held; all checks; checks of a configuration already checked.
+
+    Both kinds of check are recorded, `collisions` and (where the code has it) `is_free`."""
     free: list[np.ndarray] = []
     seen: set[bytes] = set()
     counts = [0, 0]
     original = CollisionWorld.collisions
+    original_free = getattr(CollisionWorld, "is_free", None)
 
-    def recording(
-        world: CollisionWorld, q: np.ndarray, ignore: tuple[str, ...] = (), ignore_held: bool = False
-    ) -> list[Collision]:
+    def note(world: CollisionWorld, q: np.ndarray, ignore: tuple[str, ...] = (), ignore_held: bool = False) -> None:
         key = np.asarray(q, dtype=np.float64).tobytes() + str((world.held, ignore, ignore_held)).encode()
         counts[0] += 1
         counts[1] += key in seen
         seen.add(key)
         if world.held is None:
             free.append(np.array(q, dtype=np.float64))
+
+    def recording(
+        world: CollisionWorld, q: np.ndarray, ignore: tuple[str, ...] = (), ignore_held: bool = False
+    ) -> list[Collision]:
+        note(world, q, ignore, ignore_held)
         return original(world, q, ignore, ignore_held)
 
+    def recording_free(world: CollisionWorld, q: np.ndarray) -> bool:
+        note(world, q)
+        return bool(original_free(world, q))  # type: ignore[misc]
+
     setattr(CollisionWorld, "collisions", recording)  # noqa: B010  (patched for the run only)
+    if original_free is not None:
+        setattr(CollisionWorld, "is_free", recording_free)  # noqa: B010
     try:
         label_problem(load_task(task), seed, LabelSettings(skeletons=skeletons))
     finally:
         setattr(CollisionWorld, "collisions", original)  # noqa: B010
+        if original_free is not None:
+            setattr(CollisionWorld, "is_free", original_free)  # noqa: B010
     return free, counts[0], counts[1]
 
 
@@ -75,14 +91,16 @@ def main() -> None:
     world = ProblemSession.open(load_task(args.task), args.seed).ctx.world
     robot = world.robot
     whole = _per_call(qs, world.collisions, args.repeats)
+    free = _per_call(qs, world.is_free, args.repeats)
     set_qpos = _per_call(qs, lambda q: robot.robot.set_qpos(q, True), args.repeats)
     place = _per_call(qs, robot.place, args.repeats)
     print(f"{args.task.stem} seed {args.seed}, {args.skeletons} skeletons: {checks} checks, {repeated} repeated")
     print(f"replayed {len(qs)} configurations x {args.repeats}, microseconds per check (median of repeats):")
     print(f"  whole check             {whole:7.1f}")
     print(f"  mplib set_qpos          {set_qpos:7.1f}")
-    print(f"  chain and boxes         {place - set_qpos:7.1f}")
-    print(f"  pair tests, narrow phase{whole - place:7.1f}")
+    print(f"  chain and boxes         {place:7.1f}")
+    print(f"  pair tests, narrow phase{whole - place - set_qpos:7.1f}")
+    print(f"is_free (motion planning's check) {free:7.1f}")
 
 
 if __name__ == "__main__":

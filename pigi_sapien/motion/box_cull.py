@@ -16,7 +16,7 @@ while FCL's calls on the pairs left cost only ~2 µs each. A change of label ver
 import numpy as np
 from numba import njit
 
-from pigi_sapien.motion.robot_chain import compose
+from pigi_sapien.motion.robot_chain import compose, link_frames
 
 
 @njit(cache=True)
@@ -47,6 +47,23 @@ def shape_boxes(
 
 
 @njit(cache=True)
+def chain_boxes(
+    q: np.ndarray,
+    base: np.ndarray,
+    chain: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    frames: np.ndarray,
+    shapes: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    rotations: np.ndarray,
+    centres: np.ndarray,
+    halves: np.ndarray,
+) -> None:  # pragma: no cover  (compiled)
+    """`link_frames` of the chain (parents, kinds, joints, axes, origins) at q into frames, then `shape_boxes`
+    of the shapes (links, offsets, local centres, local halves): one compiled call per check instead of two."""
+    link_frames(q, base, chain[0], chain[1], chain[2], chain[3], chain[4], frames)
+    shape_boxes(frames, shapes[0], shapes[1], shapes[2], shapes[3], rotations, centres, halves)
+
+
+@njit(cache=True)
 def _boxes_meet(ca: np.ndarray, ha: np.ndarray, cb: np.ndarray, hb: np.ndarray) -> bool:  # pragma: no cover
     for r in range(3):  # noqa: SIM110  (a loop, not all() over a generator: numba compiles no generators)
         if abs(ca[r] - cb[r]) > ha[r] + hb[r]:
@@ -56,12 +73,13 @@ def _boxes_meet(ca: np.ndarray, ha: np.ndarray, cb: np.ndarray, hb: np.ndarray) 
 
 @njit(cache=True)
 def self_candidates(pairs: np.ndarray, centres: np.ndarray, halves: np.ndarray) -> np.ndarray:  # pragma: no cover
-    """Rows of `pairs` (shape indices) whose boxes (centres, half-extents) meet, in order."""
-    out = np.empty(len(pairs), dtype=np.int64)
+    """The rows of `pairs` (shape indices, n x 2) whose boxes (centres, half-extents) meet, in order."""
+    out = np.empty((len(pairs), 2), dtype=np.int64)
     n = 0
     for p in range(len(pairs)):
-        if _boxes_meet(centres[pairs[p, 0]], halves[pairs[p, 0]], centres[pairs[p, 1]], halves[pairs[p, 1]]):
-            out[n] = p
+        i, j = pairs[p, 0], pairs[p, 1]
+        if _boxes_meet(centres[i], halves[i], centres[j], halves[j]):
+            out[n, 0], out[n, 1] = i, j
             n += 1
     return out[:n]
 

@@ -95,12 +95,13 @@ def _hand_model(
 ) -> list[tuple[str, _Piece, fcl.CollisionObject]]:
     """The hand's shapes at configuration q as pieces in the gripper frame (link, piece, a movable FCL object)."""
     robot.place(q)
+    objects = robot.placed_objects()
     model = planner.pinocchio_model
     model.compute_forward_kinematics(np.asarray(q, dtype=np.float64))
     gripper = model.get_link_pose(planner.move_group_link_id)
     to_gripper = sapien.Pose(gripper[:3], gripper[3:]).inv().to_transformation_matrix()
     out = []
-    shapes = zip(robot.links, robot.objects, robot.local_centres, robot.local_halves, strict=True)
+    shapes = zip(robot.links, objects, robot.local_centres, robot.local_halves, strict=True)
     for link, obj, centre, half in shapes:
         if link in HAND_LINKS:
             m = np.eye(4)
@@ -275,6 +276,20 @@ class CollisionWorld:
                     found[(collision.robot_link, collision.obstacle)] = collision
         self.log.touched.update(owner for _, owner in found if owner != "self")
         return list(found.values())
+
+    def is_free(self, q: np.ndarray) -> bool:
+        """`not self.collisions(q)`, logging the same objects as touched, for less: an object's pairs are
+        tested only up to its first contact, and the robot's self pairs only where nothing else touches it
+        (and only up to their first contact). Motion planning asks this of nearly every configuration."""
+        self._check_time()
+        self.robot.place(q)
+        owners = self.robot.touching(self.obstacles)
+        if self.held is not None:
+            owners.update(c.obstacle for c in self._held_collisions(q))
+        if owners:
+            self.log.touched.update(owners)
+            return False
+        return not self.robot.self_contact()
 
     def body_collisions(self, q: np.ndarray, base_only: bool = False) -> list[str]:
         """Scene objects the robot's body (base, torso, head; not the arm) touches at q: a base sample

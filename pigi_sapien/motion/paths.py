@@ -41,7 +41,7 @@ class GroupPlanner:
 
         def is_free(q: np.ndarray) -> bool:
             full[self.indices] = q
-            return not self.world.collisions(full)
+            return self.world.is_free(full)
 
         a, b = start[self.indices], goal[self.indices]
         lower, upper = self.lower.copy(), self.upper.copy()

@@ -101,6 +101,7 @@ def link_frames(
 ) -> None:  # pragma: no cover  (compiled; tests/motion/test_robot_chain.py checks it against mplib)
     """Every link's world frame at configuration q, the root at `base` (4 x 4), into out (links, 4, 4)."""
     motion = np.eye(4)
+    joint_frame = np.empty((4, 4))  # the parent's frame composed with the joint's origin: one buffer, no allocations
     for i in range(len(parents)):
         motion[:] = 0.0
         motion[0, 0] = motion[1, 1] = motion[2, 2] = motion[3, 3] = 1.0
@@ -115,7 +116,11 @@ def link_frames(
             d = q[joints[i]]
             motion[0, 3], motion[1, 3], motion[2, 3] = axes[i, 0] * d, axes[i, 1] * d, axes[i, 2] * d
         parent = base if parents[i] < 0 else out[parents[i]]
-        compose(compose(parent, origins[i]), motion, out[i])
+        if kinds[i] == FIXED:  # no motion: composing with the identity would give the same numbers
+            compose(parent, origins[i], out[i])
+            continue
+        compose(parent, origins[i], joint_frame)
+        compose(joint_frame, motion, out[i])
 
 
 @njit(cache=True)

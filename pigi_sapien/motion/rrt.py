@@ -20,6 +20,7 @@ mean 0.47 s, against 113/198, mean 0.58 s, with uniform samples only.
 """
 
 import itertools
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from functools import lru_cache
@@ -47,7 +48,7 @@ class RRTSettings:
 def segment_steps(a: np.ndarray, b: np.ndarray, resolution: float, weights: tuple[float, ...] | None = None) -> int:
     """Checks needed along a -> b so that consecutive ones are at most `resolution` apart."""
     delta = np.abs(b - a)
-    span = float(np.max(delta)) if weights is None else float(np.dot(weights, delta))
+    span = float(delta.max()) if weights is None else float(np.dot(weights, delta))
     return max(1, int(np.ceil(span / resolution)))
 
 
@@ -66,6 +67,14 @@ def _coarse_to_fine(steps: int) -> tuple[int, ...]:
     return tuple(order)
 
 
+@lru_cache(maxsize=4096)
+def _fractions(steps: int) -> np.ndarray:
+    """`_coarse_to_fine(steps)` over steps, as a column: where along a segment each check lies."""
+    out = (np.array(_coarse_to_fine(steps)) / steps)[:, None]
+    out.flags.writeable = False
+    return out
+
+
 def free_segment(
     is_free: IsFree, a: np.ndarray, b: np.ndarray, resolution: float, weights: tuple[float, ...] | None = None
 ) -> bool:
@@ -74,8 +83,9 @@ def free_segment(
     The same configurations as checking from a outward, end first and then coarse to fine: a blocked
     segment (most of a hard move's straight line, a tree extension into a wall) is found blocked after a
     few checks wherever along it the obstacle lies."""
-    steps = segment_steps(a, b, resolution, weights)
-    return all(is_free(a + (b - a) * (i / steps)) for i in _coarse_to_fine(steps))
+    # All the segment's points at once (the same numbers as a + (b - a) * (i / steps) one by one).
+    points = a + (b - a) * _fractions(segment_steps(a, b, resolution, weights))
+    return all(is_free(q) for q in points)
 
 
 class _Tree:
@@ -93,7 +103,8 @@ class _Tree:
         return self.size - 1
 
     def nearest(self, q: np.ndarray) -> int:
-        return int(np.argmin(np.sum((self.nodes[: self.size] - q) ** 2, axis=1)))
+        # ndarray methods: numpy's module-level wrappers cost more than the arithmetic on small trees.
+        return int(((self.nodes[: self.size] - q) ** 2).sum(axis=1).argmin())
 
     def branch(self, index: int) -> list[np.ndarray]:
         """Configurations from node `index` back to the root."""
@@ -115,7 +126,7 @@ def _extend(tree: _Tree, target: np.ndarray, is_free: IsFree, settings: RRTSetti
     near = tree.nearest(target)
     start = tree.nodes[near]
     delta = target - start
-    distance = float(np.linalg.norm(delta))
+    distance = math.sqrt(float(delta.dot(delta)))  # np.linalg.norm's own arithmetic, without its wrapper
     within = distance <= settings.step
     goal = target if within else start + delta * (settings.step / distance)
     if not free_segment(is_free, start, goal, settings.resolution, settings.weights):
@@ -162,17 +173,26 @@ def rrt_connect(
     return shortcut(path, is_free, settings) if path is not None else None
 
 
-def _sample(
-    tree: _Tree, box: tuple[np.ndarray, np.ndarray], rng: np.random.Generator, settings: RRTSettings
-) -> np.ndarray:
-    """Where a tree grows toward next: uniform in the box (lower, upper), or, for a tree of fewer than
-    `stuck_below` nodes (one just started, or stuck where it started: module notes), near one of its
-    nodes, a short step away."""
-    lower, upper = box
+class _Box:
+    """Where samples are drawn: lower and upper joint bounds, and their span (computed once per search)."""
+
+    def __init__(self, lower: np.ndarray, upper: np.ndarray) -> None:
+        self.lower, self.upper = lower, upper
+        self.span = upper - lower
+
+    def uniform(self, rng: np.random.Generator) -> np.ndarray:
+        """The draw `rng.uniform(lower, upper)` makes, bit for bit and with the same generator state after it
+        (lower + span x a standard uniform, per joint), without its argument checks: ~3 µs instead of ~19."""
+        return self.lower + self.span * rng.random(len(self.lower))
+
+
+def _sample(tree: _Tree, box: _Box, rng: np.random.Generator, settings: RRTSettings) -> np.ndarray:
+    """Where a tree grows toward next: uniform in the box, or, for a tree of fewer than `stuck_below` nodes
+    (one just started, or stuck where it started: module notes), near one of its nodes, a short step away."""
     if settings.local_sigma is not None and tree.size < settings.stuck_below:
         node = tree.nodes[int(rng.integers(tree.size))]
-        return np.clip(node + rng.normal(0.0, settings.local_sigma, len(node)), lower, upper)
-    return rng.uniform(lower, upper)
+        return np.clip(node + rng.normal(0.0, settings.local_sigma, len(node)), box.lower, box.upper)
+    return box.uniform(rng)
 
 
 def _search(
@@ -185,9 +205,10 @@ def _search(
     """RRT-Connect proper: grow a tree from each end until they meet; the raw path through both.
     Samples are drawn in the box (lower, upper), as `_sample` says."""
     trees = (_Tree(ends[0], 256), _Tree(ends[1], 256))
+    bounds = _Box(*box)
     for iteration in range(settings.max_iterations):
         grow, other = trees[iteration % 2], trees[1 - iteration % 2]
-        sample = _sample(grow, box, rng, settings)
+        sample = _sample(grow, bounds, rng, settings)
         index, _ = _extend(grow, sample, is_free, settings)
         if index < 0:  # blocked at once
             continue

@@ -21,7 +21,7 @@ import numpy as np
 import sapien
 from mplib.pymp.collision_detection import fcl
 
-from pigi_sapien.motion.box_cull import obstacle_candidates, self_candidates, shape_boxes
+from pigi_sapien.motion.box_cull import chain_boxes, obstacle_candidates, self_candidates, shape_boxes
 from pigi_sapien.motion.robot_chain import link_frames, load_chain
 
 REQUEST = fcl.CollisionRequest()
@@ -111,10 +111,14 @@ class RobotShapes:
                 for link, o in zip(self._shape_links, self.objects, strict=True)
             ]
         ).reshape(-1, 4, 4)
+        self._q, self._placed = q0, True
         self.rotations = np.empty((len(self.objects), 3, 3))
         self.centres = np.empty((len(self.objects), 3))
         self.halves = np.empty((len(self.objects), 3))
         self._all = np.arange(len(self.objects), dtype=np.int64)
+        c = self.chain
+        self._chain = (c.parents, c.kinds, c.joints, c.axes, c.origins)
+        self._shapes = (self._shape_links, self._offsets, self.local_centres, self.local_halves)
 
     def link_frame(self, link: str) -> np.ndarray:
         """The world frame of `link` at the last `place` (4 x 4), from the chain: for culling only."""
@@ -125,37 +129,81 @@ class RobotShapes:
         link_frames(q, self._base, c.parents, c.kinds, c.joints, c.axes, c.origins, self._frames)
 
     def place(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Put the shapes at configuration q (full, mplib order); their world boxes (centres, halves)."""
-        q = np.asarray(q, dtype=np.float64)
-        self.robot.set_qpos(q, True)
-        self._link_frames(q)
-        shape_boxes(
-            self._frames,
-            self._shape_links,
-            self._offsets,
-            self.local_centres,
-            self.local_halves,
-            self.rotations,
-            self.centres,
-            self.halves,
+        """Put the shapes at configuration q (full, mplib order); their world boxes (centres, halves).
+
+        mplib's model places the FCL objects only when a narrow-phase test first needs them (`placed_objects`):
+        a check whose boxes meet nothing costs no `set_qpos`."""
+        self._q = np.array(q, dtype=np.float64)  # a copy: callers reuse their arrays
+        self._placed = False
+        chain_boxes(
+            self._q, self._base, self._chain, self._frames, self._shapes, self.rotations, self.centres, self.halves
         )
         return self.centres, self.halves
 
+    def placed_objects(self) -> list[fcl.CollisionObject]:
+        """The FCL objects, placed by mplib's model at the last `place`'s configuration."""
+        if not self._placed:
+            self.robot.set_qpos(self._q, True)
+            self._placed = True
+        return self.objects
+
     def self_contacts(self) -> list[str]:
-        """Links in collision with another link of the robot (at the last `place`)."""
-        close = self.pairs[self_candidates(self.pairs, self.centres, self.halves)]
-        return [self.links[i] for i, j in close if collide(self.objects[i], self.objects[j])]
+        """Links in collision with another link of the robot (at the last `place`), each once, in the order
+        of the first pair (link, other) touching."""
+        close = self_candidates(self.pairs, self.centres, self.halves).tolist()
+        if not close:
+            return []
+        objects, links, collide_, request = self.placed_objects(), self.links, fcl.collide, REQUEST
+        found: dict[str, None] = {}
+        for i, j in close:
+            if links[i] not in found and collide_(objects[i], objects[j], request).is_collision():
+                found[links[i]] = None
+        return list(found)
+
+    def self_contact(self) -> bool:
+        """Whether any two links of the robot are in collision (at the last `place`): `self_contacts()`'s
+        tests up to its first contact."""
+        close = self_candidates(self.pairs, self.centres, self.halves).tolist()
+        if not close:
+            return False
+        objects, collide_, request = self.placed_objects(), fcl.collide, REQUEST
+        return any(collide_(objects[i], objects[j], request).is_collision() for i, j in close)
 
     def contacts(self, obstacles: Obstacles, only: np.ndarray | None = None) -> list[tuple[str, str]]:
-        """(link, obstacle owner) for every robot shape (or those where `only` is true) touching an
-        obstacle (at the last `place`)."""
+        """(link, obstacle owner) for every robot link (or those of the shapes where `only` is true) touching
+        an obstacle (at the last `place`), each pair once, in the order of the first shape pair touching."""
         shapes = self._all if only is None else np.flatnonzero(only)
         if not obstacles.objects or not len(shapes):
             return []
-        close = obstacle_candidates(shapes, self.centres, self.halves, obstacles.centres, obstacles.halves)
-        return [
-            (self.links[i], obstacles.owners[k]) for i, k in close if collide(self.objects[i], obstacles.objects[k])
-        ]
+        close = obstacle_candidates(shapes, self.centres, self.halves, obstacles.centres, obstacles.halves).tolist()
+        if not close:
+            return []
+        objects, links, owners, others = self.placed_objects(), self.links, obstacles.owners, obstacles.objects
+        collide_, request = fcl.collide, REQUEST
+        found: dict[tuple[str, str], None] = {}
+        for i, k in close:
+            key = (links[i], owners[k])
+            # A pair already in contact needs no more of its shapes' tests.
+            if key not in found and collide_(objects[i], others[k], request).is_collision():
+                found[key] = None
+        return list(found)
+
+    def touching(self, obstacles: Obstacles) -> set[str]:
+        """The obstacle owners any robot shape touches (at the last `place`): `contacts()`'s owners, each
+        found by its first touching pair, the rest of its pairs left untested."""
+        if not obstacles.objects:
+            return set()
+        close = obstacle_candidates(self._all, self.centres, self.halves, obstacles.centres, obstacles.halves)
+        if not len(close):
+            return set()
+        objects, owners, others = self.placed_objects(), obstacles.owners, obstacles.objects
+        collide_, request = fcl.collide, REQUEST
+        found: set[str] = set()
+        for i, k in close.tolist():
+            owner = owners[k]
+            if owner not in found and collide_(objects[i], others[k], request).is_collision():
+                found.add(owner)
+        return found
 
 
 class RigidPieces:

@@ -39,9 +39,10 @@ def test_self_candidates_are_the_pairs_whose_boxes_meet() -> None:
     pairs = np.array([(i, j) for i in range(16) for j in range(i + 1, 16)], dtype=np.int64)
     kept = self_candidates(pairs, centres, halves)
     a, b = pairs[:, 0], pairs[:, 1]
-    assert kept.tolist() == np.flatnonzero(overlap(centres[a], halves[a], centres[b], halves[b])).tolist()
-    touching = [p for p, (i, j) in enumerate(pairs) if collide(objects[i], objects[j])]
-    assert touching and set(touching) <= set(kept.tolist()) and len(kept) < len(pairs)
+    meet = np.flatnonzero(overlap(centres[a], halves[a], centres[b], halves[b]))
+    assert kept.tolist() == pairs[meet].tolist()
+    touching = [(int(i), int(j)) for i, j in pairs if collide(objects[i], objects[j])]
+    assert touching and set(touching) <= {(i, j) for i, j in kept.tolist()} and len(kept) < len(pairs)
 
 
 def test_obstacle_candidates_keep_every_touching_pair_in_order() -> None:

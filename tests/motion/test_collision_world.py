@@ -11,6 +11,7 @@ import sapien
 from pigi_sapien.config.task import load_task
 from pigi_sapien.motion.collision_world import CheckLog, CollisionWorld
 from pigi_sapien.motion.samplers import object_box
+from pigi_sapien.motion.shapes import collide
 from pigi_sapien.paths import shared_partnet_dir
 from pigi_sapien.robot.fetch import BODY_LINKS, HAND_LINKS
 from pigi_sapien.world.realise import realise
@@ -61,6 +62,54 @@ def test_culled_checks_find_exactly_what_mplib_finds(world: CollisionWorld) -> N
     finally:
         for name in names:
             planning_world.remove_normal_object(name)
+
+
+def _every_pair_in_order(world: CollisionWorld, q: np.ndarray) -> list[tuple[str, str]]:
+    """(link, obstacle) contacts from testing every self pair, then every robot shape against every obstacle,
+    in the order they are listed, each kept at its first contact."""
+    robot = world.robot
+    robot.place(q)
+    objects = robot.placed_objects()
+    found: dict[tuple[str, str], None] = {}
+    for i, j in robot.pairs.tolist():
+        if collide(objects[i], objects[j]):
+            found.setdefault((robot.links[i], "self"), None)
+    for i, obj in enumerate(objects):
+        for other, owner in zip(world.obstacles.objects, world.obstacles.owners, strict=True):
+            if collide(obj, other):
+                found.setdefault((robot.links[i], owner), None)
+    return list(found)
+
+
+def test_contacts_come_in_the_order_of_the_pairs_tested(world: CollisionWorld) -> None:
+    """Binders report a failed straight line by its first contact, so the order is part of the answer."""
+    several = 0
+    for q in _configurations(world, 200, seed=4):
+        found = [(c.robot_link, c.obstacle) for c in world.collisions(q)]
+        assert found == _every_pair_in_order(world, q)
+        several += len(found) > 1
+    assert several > 5
+
+
+def test_is_free_answers_as_collisions_and_logs_the_same_objects(world: CollisionWorld) -> None:
+    food = next(n for n in world.built.actors)
+    q0 = world.from_sapien(world.built.robot.get_qpos())
+    answers = set()
+    for held in (False, True):
+        if held:  # the food held where it lies, so that it swings through the scene with the arm
+            world.attach(food, world.built.actors[food].pose.inv() * world.end_effector_pose(q0))
+        try:
+            for q in _configurations(world, 150, seed=5):
+                world.log = CheckLog()
+                expected = not world.collisions(q)
+                touched = world.log.touched
+                world.log = CheckLog()
+                assert world.is_free(q) == expected
+                assert world.log.touched == touched
+                answers.add((held, expected, bool(touched)))
+        finally:
+            world.detach()
+    assert {(False, True, False), (False, False, True), (True, False, True)} <= answers
 
 
 def test_hand_and_body_checks_match_the_whole_robot(world: CollisionWorld) -> None:

@@ -42,7 +42,7 @@ def test_shape_poses_match_mplib_and_bound_the_shapes() -> None:
     shapes = robot_shapes(_planner())
     for q in _configurations(50):
         shapes.place(q)
-        for k, obj in enumerate(shapes.objects):
+        for k, obj in enumerate(shapes.placed_objects()):
             assert np.allclose(shapes.rotations[k], obj.get_rotation(), atol=1e-9)
             vertices = np.asarray(obj.get_collision_geometry().get_vertices())  # type: ignore[attr-defined]  # Convex
             world = vertices @ obj.get_rotation().T + obj.get_translation()

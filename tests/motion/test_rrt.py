@@ -6,6 +6,9 @@ import numpy as np
 
 from pigi_sapien.motion.rrt import (
     RRTSettings,
+    _Box,
+    _coarse_to_fine,
+    _fractions,
     _sample,
     _Tree,
     densify,
@@ -116,16 +119,32 @@ def test_a_tree_of_few_nodes_grows_toward_samples_near_them() -> None:
     settings = RRTSettings(local_sigma=0.3, stuck_below=3)
     rng = np.random.default_rng(0)
     tree = _Tree(np.array([2.0, 2.0]), 4)
-    near = np.array([_sample(tree, (LOWER, UPPER), rng, settings) for _ in range(200)])
+    near = np.array([_sample(tree, _Box(LOWER, UPPER), rng, settings) for _ in range(200)])
     assert np.abs(near - 2.0).max() < 1.5 and 0.2 < near.std(axis=0).min() < 0.4
     for q in ([2.5, 2.0], [2.0, 2.5]):
         tree.add(np.array(q), 0)
-    spread = np.array([_sample(tree, (LOWER, UPPER), rng, settings) for _ in range(200)])
+    spread = np.array([_sample(tree, _Box(LOWER, UPPER), rng, settings) for _ in range(200)])
     assert spread.min(axis=0).max() < 1.0 and spread.max(axis=0).min() > 9.0  # the whole box
     uniform = RRTSettings()  # local_sigma None: uniform from the first node
+    box = _Box(LOWER, UPPER)
     assert (
-        np.abs(
-            np.array([_sample(_Tree(np.array([2.0, 2.0]), 4), (LOWER, UPPER), rng, uniform) for _ in range(200)]) - 2.0
-        ).max()
+        np.abs(np.array([_sample(_Tree(np.array([2.0, 2.0]), 4), box, rng, uniform) for _ in range(200)]) - 2.0).max()
         > 5.0
     )
+
+
+def test_box_draws_are_numpys_uniform_bit_for_bit() -> None:
+    """The sampler's shortcut for `rng.uniform(lower, upper)`: the same numbers and the same generator state."""
+    lower, upper = np.array([-3.1, -2.0, 0.0, -np.pi]), np.array([2.9, 2.0, 0.4, np.pi])
+    box, ours, numpys = _Box(lower, upper), np.random.default_rng(3), np.random.default_rng(3)
+    for _ in range(2000):
+        assert np.array_equal(box.uniform(ours), numpys.uniform(lower, upper))
+    assert ours.random() == numpys.random()
+
+
+def test_segment_points_are_the_ones_computed_one_by_one() -> None:
+    rng = np.random.default_rng(4)
+    for steps in (1, 2, 7, 64, 301):
+        a, b = rng.normal(size=5), rng.normal(size=5)
+        one_by_one = [a + (b - a) * (i / steps) for i in _coarse_to_fine(steps)]
+        assert np.array_equal(a + (b - a) * _fractions(steps), np.array(one_by_one))

@@ -57,8 +57,9 @@ def test_sweep_radii_bound_how_far_any_robot_point_moves() -> None:
 
     def points(q: np.ndarray) -> np.ndarray:
         shapes.place(q)
+        placed = shapes.placed_objects()
         return np.concatenate(
-            [v @ o.get_rotation().T + o.get_translation() for o, v in zip(shapes.objects, vertices, strict=True)]
+            [v @ o.get_rotation().T + o.get_translation() for o, v in zip(placed, vertices, strict=True)]
         )
 
     rng = np.random.default_rng(1)
