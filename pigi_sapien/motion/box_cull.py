@@ -16,7 +16,7 @@ while FCL's calls on the pairs left cost only ~2 µs each. A change of label ver
 import numpy as np
 from numba import njit
 
-from pigi_sapien.motion.robot_chain import compose, link_frames
+from pigi_sapien.motion.robot_chain import compose
 
 
 @njit(cache=True)
@@ -44,23 +44,6 @@ def shape_boxes(
                 half += abs(m[r, c]) * local_halves[k, c]
             centres[k, r] = centre
             halves[k, r] = half
-
-
-@njit(cache=True)
-def chain_boxes(
-    q: np.ndarray,
-    base: np.ndarray,
-    chain: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray],
-    frames: np.ndarray,
-    shapes: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
-    rotations: np.ndarray,
-    centres: np.ndarray,
-    halves: np.ndarray,
-) -> None:  # pragma: no cover  (compiled)
-    """`link_frames` of the chain (parents, kinds, joints, axes, origins) at q into frames, then `shape_boxes`
-    of the shapes (links, offsets, local centres, local halves): one compiled call per check instead of two."""
-    link_frames(q, base, chain[0], chain[1], chain[2], chain[3], chain[4], frames)
-    shape_boxes(frames, shapes[0], shapes[1], shapes[2], shapes[3], rotations, centres, halves)
 
 
 @njit(cache=True)

@@ -21,7 +21,7 @@ import numpy as np
 import sapien
 from mplib.pymp.collision_detection import fcl
 
-from pigi_sapien.motion.box_cull import chain_boxes, obstacle_candidates, self_candidates, shape_boxes
+from pigi_sapien.motion.box_cull import obstacle_candidates, self_candidates, shape_boxes
 from pigi_sapien.motion.robot_chain import link_frames, load_chain
 
 REQUEST = fcl.CollisionRequest()
@@ -116,8 +116,6 @@ class RobotShapes:
         self.centres = np.empty((len(self.objects), 3))
         self.halves = np.empty((len(self.objects), 3))
         self._all = np.arange(len(self.objects), dtype=np.int64)
-        c = self.chain
-        self._chain = (c.parents, c.kinds, c.joints, c.axes, c.origins)
         self._shapes = (self._shape_links, self._offsets, self.local_centres, self.local_halves)
 
     def link_frame(self, link: str) -> np.ndarray:
@@ -135,9 +133,8 @@ class RobotShapes:
         a check whose boxes meet nothing costs no `set_qpos`."""
         self._q = np.array(q, dtype=np.float64)  # a copy: callers reuse their arrays
         self._placed = False
-        chain_boxes(
-            self._q, self._base, self._chain, self._frames, self._shapes, self.rotations, self.centres, self.halves
-        )
+        self._link_frames(self._q)
+        shape_boxes(self._frames, *self._shapes, self.rotations, self.centres, self.halves)
         return self.centres, self.halves
 
     def placed_objects(self) -> list[fcl.CollisionObject]:

@@ -9,6 +9,7 @@ mplib 0.1.1 needs three things the shipped description lacks, all derived here o
   collided in all of them (and adjacent links).
 """
 
+import importlib.util
 import logging
 import math
 import os
@@ -84,9 +85,12 @@ PREP_VERSION = "1"
 
 
 def shipped_dir() -> Path:
-    import mani_skill
-
-    return Path(mani_skill.__file__).resolve().parent / "assets" / "robots" / "fetch"
+    """mani-skill's Fetch assets. Found without importing mani_skill: that imports torch and every
+    environment, about 4 s at each worker's start, for a folder name."""
+    spec = importlib.util.find_spec("mani_skill")
+    if spec is None or not spec.submodule_search_locations:
+        raise ModuleNotFoundError("mani_skill is not installed: its Fetch assets are needed (make setup)")
+    return Path(next(iter(spec.submodule_search_locations))).resolve() / "assets" / "robots" / "fetch"
 
 
 @dataclass(frozen=True)

@@ -69,3 +69,16 @@ def test_sweep_radii_bound_how_far_any_robot_point_moves() -> None:
         step[moving] = rng.normal(0.0, 0.01, int(moving.sum()))
         moved = float(np.max(np.linalg.norm(points(q + step) - points(q), axis=1)))
         assert moved <= float(np.dot(weights, np.abs(step))) + 1e-9
+
+
+def test_finding_the_shipped_assets_imports_neither_mani_skill_nor_torch() -> None:
+    """Every generation worker looks the assets up at its start: importing mani_skill for that cost ~4 s."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys; from pigi_sapien.robot.fetch import shipped_dir; assert (shipped_dir() / 'fetch.urdf').is_file(); "
+        "print('mani_skill' in sys.modules, 'torch' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.split() == ["False", "False"]
