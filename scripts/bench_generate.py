@@ -86,6 +86,11 @@ def main() -> None:
             f"({len(rows)} in {seconds:.0f} s); median {statistics.median(per_problem):.1f} s per problem; "
             f"peak memory per worker {t['peak_rss_mb_max']:.0f} MB"
         )
+        mean = statistics.mean(per_problem)
+        print(
+            f"  mean {mean:.1f} s per problem: {args.workers} workers never waiting would label "
+            f"{3600 * args.workers / mean:.0f}/h (the rest is start-up and the last problems' tail)"
+        )
         print("  time share: " + ", ".join(f"{k} {100 * v:.1f}%" for k, v in t["share"].items()))
         print(f"  shared prefixes saved {100 * t['shared_prefix_saving']:.1f}% of the refinement time")
         if args.unshared:

@@ -285,7 +285,7 @@ class CollisionWorld:
         self.robot.place(q)
         owners = self.robot.touching(self.obstacles)
         if self.held is not None:
-            owners.update(c.obstacle for c in self._held_collisions(q))
+            owners.update(c.obstacle for c in self._held_collisions(q, owners))
         if owners:
             self.log.touched.update(owners)
             return False
@@ -318,19 +318,21 @@ class CollisionWorld:
         self.log.touched.update(hits)
         return sorted(hits)
 
-    def _held_collisions(self, q: np.ndarray) -> list[Collision]:
+    def _held_collisions(self, q: np.ndarray, known: set[str] | None = None) -> list[Collision]:
         """Contacts of the held food at q (the robot placed at q): pairs culled at the chain's gripper frame,
-        the food's FCL shapes then placed, for the pairs left, where mplib's model puts the gripper."""
+        the food's FCL shapes then placed, for the pairs left, where mplib's model puts the gripper. Objects
+        in `known` are not tested (nor reported): `is_free` has found them already."""
         close = self._held_pieces.candidates(self.robot.link_frame(END_EFFECTOR), self.obstacles)
         if not len(close):
             return []
         gripper = self.end_effector_pose(q).to_transformation_matrix()
         hits: set[str] = set()
+        skip = known if known is not None else set()
         placed = -1
-        for p, k in close:
+        for p, k in close.tolist():
             _, obj, in_gripper = self._held[p]
             owner = self.obstacles.owners[k]
-            if owner in hits:
+            if owner in hits or owner in skip:
                 continue
             if p != placed:
                 obj.set_transformation(pose_vector(sapien.Pose(gripper @ in_gripper)))

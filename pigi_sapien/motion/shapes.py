@@ -97,7 +97,8 @@ class RobotShapes:
         self.local_halves = np.array([h for _, h in boxes]).reshape(-1, 3)
         self.pairs = np.array(model.get_collision_pairs(), dtype=np.int64).reshape(-1, 2)
         self.chain = load_chain(urdf, list(robot.get_user_joint_names()))
-        self._shape_links = np.array([self.chain.names.index(link) for link in self.links], dtype=np.int64)
+        self._link_index = {name: i for i, name in enumerate(self.chain.names)}
+        self._shape_links = np.array([self._link_index[link] for link in self.links], dtype=np.int64)
         base = np.asarray(robot.get_base_pose(), dtype=np.float64)
         self._base = sapien.Pose(base[:3], base[3:]).to_transformation_matrix().astype(np.float64)
         self._frames = np.empty((len(self.chain.names), 4, 4))
@@ -120,7 +121,7 @@ class RobotShapes:
 
     def link_frame(self, link: str) -> np.ndarray:
         """The world frame of `link` at the last `place` (4 x 4), from the chain: for culling only."""
-        return self._frames[self.chain.names.index(link)]
+        return self._frames[self._link_index[link]]
 
     def _link_frames(self, q: np.ndarray) -> None:
         c = self.chain
@@ -164,7 +165,10 @@ class RobotShapes:
         if not close:
             return False
         objects, collide_, request = self.placed_objects(), fcl.collide, REQUEST
-        return any(collide_(objects[i], objects[j], request).is_collision() for i, j in close)
+        for i, j in close:  # noqa: SIM110  (a loop: any() over a generator costs a frame per pair)
+            if collide_(objects[i], objects[j], request).is_collision():
+                return True
+        return False
 
     def contacts(self, obstacles: Obstacles, only: np.ndarray | None = None) -> list[tuple[str, str]]:
         """(link, obstacle owner) for every robot link (or those of the shapes where `only` is true) touching
