@@ -90,6 +90,7 @@ class RobotShapes:
     def __init__(self, robot: mplib.pymp.ArticulatedModel, urdf: Path) -> None:
         self.robot = robot
         model = robot.get_fcl_model()
+        # Where mplib last placed them, which may be an earlier configuration: read them through `placed_objects()`.
         self.objects: list[fcl.CollisionObject] = list(model.get_collision_objects())
         self.links: list[str] = list(model.get_collision_link_names())
         boxes = [local_box(o.get_collision_geometry()) for o in self.objects]
