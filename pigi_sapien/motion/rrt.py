@@ -182,7 +182,8 @@ class _Box:
 
     def uniform(self, rng: np.random.Generator) -> np.ndarray:
         """The draw `rng.uniform(lower, upper)` makes, bit for bit and with the same generator state after it
-        (lower + span x a standard uniform, per joint), without its argument checks: ~3 µs instead of ~19."""
+        (lower + span x a standard uniform, per joint), without its argument checks, which cost several times
+        the draw itself."""
         return self.lower + self.span * rng.random(len(self.lower))
 
 
