@@ -278,18 +278,18 @@ class CollisionWorld:
         return list(found.values())
 
     def is_free(self, q: np.ndarray) -> bool:
-        """`not self.collisions(q)`, logging the same objects as touched, for less: an object's pairs are
-        tested only up to its first contact, and the robot's self pairs only where nothing else touches it
-        (and only up to their first contact). Motion planning asks this of nearly every configuration."""
+        """`not self.collisions(q)`, logging the same objects as touched, for less: the held food's pairs are
+        tested only for objects the robot does not already touch, and the robot's self pairs only where nothing
+        else touches it. Motion planning asks this of nearly every configuration."""
         self._check_time()
         self.robot.place(q)
-        owners = self.robot.touching(self.obstacles)
+        owners = {owner for _, owner in self.robot.contacts(self.obstacles)}
         if self.held is not None:
             owners.update(c.obstacle for c in self._held_collisions(q, owners))
         if owners:
             self.log.touched.update(owners)
             return False
-        return not self.robot.self_contact()
+        return not self.robot.self_contacts()
 
     def body_collisions(self, q: np.ndarray, base_only: bool = False) -> list[str]:
         """Scene objects the robot's body (base, torso, head; not the arm) touches at q: a base sample

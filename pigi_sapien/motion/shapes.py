@@ -159,18 +159,6 @@ class RobotShapes:
                 found[links[i]] = None
         return list(found)
 
-    def self_contact(self) -> bool:
-        """Whether any two links of the robot are in collision (at the last `place`): `self_contacts()`'s
-        tests up to its first contact."""
-        close = self_candidates(self.pairs, self.centres, self.halves).tolist()
-        if not close:
-            return False
-        objects, collide_, request = self.placed_objects(), fcl.collide, REQUEST
-        for i, j in close:  # noqa: SIM110  (a loop: any() over a generator costs a frame per pair)
-            if collide_(objects[i], objects[j], request).is_collision():
-                return True
-        return False
-
     def contacts(self, obstacles: Obstacles, only: np.ndarray | None = None) -> list[tuple[str, str]]:
         """(link, obstacle owner) for every robot link (or those of the shapes where `only` is true) touching
         an obstacle (at the last `place`), each pair once, in the order of the first shape pair touching."""
@@ -189,23 +177,6 @@ class RobotShapes:
             if key not in found and collide_(objects[i], others[k], request).is_collision():
                 found[key] = None
         return list(found)
-
-    def touching(self, obstacles: Obstacles) -> set[str]:
-        """The obstacle owners any robot shape touches (at the last `place`): `contacts()`'s owners, each
-        found by its first touching pair, the rest of its pairs left untested."""
-        if not obstacles.objects:
-            return set()
-        close = obstacle_candidates(self._all, self.centres, self.halves, obstacles.centres, obstacles.halves)
-        if not len(close):
-            return set()
-        objects, owners, others = self.placed_objects(), obstacles.owners, obstacles.objects
-        collide_, request = fcl.collide, REQUEST
-        found: set[str] = set()
-        for i, k in close.tolist():
-            owner = owners[k]
-            if owner not in found and collide_(objects[i], others[k], request).is_collision():
-                found.add(owner)
-        return found
 
 
 class RigidPieces:
