@@ -28,8 +28,9 @@ lint: $(STAMP)
 	$(VENV)/bin/ruff check pigi_sapien tests scripts
 	$(VENV)/bin/mypy
 
+# One test process per core (pytest-xdist), a test file per process at a time: module fixtures are built once.
 test: setup lint
-	$(VENV)/bin/pytest -q
+	$(VENV)/bin/pytest -q -n auto --dist loadfile
 
 bench: setup
 	$(VENV)/bin/python scripts/bench_world.py

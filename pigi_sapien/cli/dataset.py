@@ -14,15 +14,11 @@ if TYPE_CHECKING:
 log = logging.getLogger(__name__)
 
 
-class DatasetCorrupt(PigiError):
-    """A dataset file is missing or does not match its checksum (exit 1: the data, not the command, is bad)."""
-
-    exit_code = 1
-
-
 def cmd_generate(args: argparse.Namespace) -> int:
+    from pigi_sapien.cli.arguments import MAX_SEED
     from pigi_sapien.config.task import load_task
     from pigi_sapien.data.generate import connect_ray, generate, identity
+    from pigi_sapien.data.integrity import resume_state
     from pigi_sapien.data.settings import LabelSettings
     from pigi_sapien.data.store import check_dataset_target, create_or_resume
     from pigi_sapien.world.sampler import layout_spec
@@ -37,16 +33,22 @@ def cmd_generate(args: argparse.Namespace) -> int:
     )
     if args.address and args.backend != "ray":
         raise PigiError("--address is for --backend ray")
+    if args.seed + args.n - 1 > MAX_SEED:
+        raise PigiError(f"--seed {args.seed} -n {args.n}: the last seed would pass {MAX_SEED} (seeds are 32-bit)")
     layout_spec(config, args.seed)  # a task whose models are missing fails here, before the output is made
     workers = args.workers
     seeds = list(range(args.seed, args.seed + args.n))
     scenes = _recorded_scenes(args.scenes, config, seeds) if args.scenes else None
     want = identity(config, args.seed, settings, scenes)
-    check_dataset_target(args.out, want)
+    existing = check_dataset_target(args.out, want)
+    # what a resumed run keeps is checked against the manifest before anything is written
+    state = resume_state(existing) if existing is not None else None
     if args.backend == "ray":
         connect_ray(args.address, workers)  # a wrong address fails here, before the output is made
     with create_or_resume(args.out, want) as folder:
-        report = generate(folder, config, seeds, settings, workers, args.backend, args.address, scenes=scenes)
+        report = generate(
+            folder, config, seeds, settings, workers, args.backend, args.address, scenes=scenes, resume=state
+        )
     counts = report.counts
     rate = report.labelled / report.seconds * 3600 if report.seconds > 0 else 0.0
     print(
@@ -79,34 +81,12 @@ def cmd_dataset(args: argparse.Namespace) -> int:
 
 
 def _verify(args: argparse.Namespace) -> int:
-    from pigi_sapien.data.store import MANIFEST_FILE, PROBLEMS, label_digest, open_dataset, problem_name, sha256
+    from pigi_sapien.data.integrity import verify
+    from pigi_sapien.data.store import open_dataset
 
     folder = open_dataset(args.dir)
-    try:
-        manifest = folder.read_manifest()
-    except PigiError as exc:
-        raise DatasetCorrupt(str(exc)) from None
-    files: dict[str, str] = manifest["files"]
-    for rel, digest in sorted(files.items()):
-        path = folder.root / rel
-        if not path.is_file():
-            raise DatasetCorrupt(f"{path}: missing")
-        try:
-            same = sha256(path) == digest
-        except (OSError, ValueError, UnicodeDecodeError) as exc:
-            raise DatasetCorrupt(f"{path}: corrupt ({exc})") from None
-        if not same:
-            raise DatasetCorrupt(f"{path}: corrupt (its sha256 differs from {MANIFEST_FILE})")
-    listed = {int(s) for s in manifest.get("seeds", [])}
-    for seed in folder.seeds():
-        if seed not in listed:
-            raise DatasetCorrupt(f"{folder.problems / problem_name(seed)}: not in {MANIFEST_FILE}")
-    for seed in listed:
-        if not (folder.problems / problem_name(seed)).is_dir():
-            raise DatasetCorrupt(f"{folder.root / PROBLEMS / problem_name(seed)}: missing")
-    if label_digest(files) != manifest.get("label_digest"):
-        raise DatasetCorrupt(f"{folder.root / MANIFEST_FILE}: its label_digest does not match its files")
-    print(f"{folder.root}: {len(listed)} problems, {len(files)} files verified")
+    manifest = verify(folder)
+    print(f"{folder.root}: {len(manifest.seeds)} problems, {len(manifest.files)} files verified")
     return 0
 
 
@@ -183,9 +163,10 @@ def _render(args: argparse.Namespace) -> int:
 
     folder = open_dataset(args.dir)
     seeds = folder.seeds()
+    specs = [folder.read(seed).spec_json for seed in seeds]  # an unreadable problem fails before the bar starts
     last = None
-    for seed in tqdm(seeds, unit="problem", disable=len(seeds) < 2):
-        last = problem_images(folder.read(seed).spec_json)
+    for spec in tqdm(specs, unit="problem", disable=len(specs) < 2):
+        last = problem_images(spec)
     where = last.folder.parent if last is not None else "-"
     print(f"{folder.root}: scene pictures and crops of {len(seeds)} problems in {where}")
     return 0

@@ -7,13 +7,16 @@ fails, is interrupted (Ctrl-C) or is terminated (SIGTERM).
 
 import logging
 import os
-import signal
 import sys
-from collections.abc import Iterator
-from contextlib import contextmanager
-from types import FrameType
 
-from pigi_sapien.cli.arguments import OneLineParser, positive_int, positive_seconds, seed
+from pigi_sapien.cli.arguments import (
+    OneLineParser,
+    plan_length,
+    positive_int,
+    positive_seconds,
+    seed,
+    worker_count,
+)
 from pigi_sapien.cli.commands import (
     DEMO_SEED,
     cmd_assets,
@@ -24,16 +27,13 @@ from pigi_sapien.cli.commands import (
     cmd_skeletons,
 )
 from pigi_sapien.cli.dataset import cmd_dataset, cmd_generate
+from pigi_sapien.cli.signals import signals_as_exceptions
 from pigi_sapien.cli.train import cmd_score, cmd_train
 from pigi_sapien.data.settings import BACKENDS, LABEL_MODES, LabelSettings
 from pigi_sapien.errors import PigiError
 from pigi_sapien.planning.registry import PLANNERS, THRESHOLD_RULES, PlannerDefaults
 
 log = logging.getLogger("pigi_sapien")
-
-
-class Terminated(BaseException):
-    """SIGTERM, raised where the program is so that cleanup runs as for Ctrl-C."""
 
 
 def build_parser() -> OneLineParser:
@@ -62,7 +62,7 @@ def build_parser() -> OneLineParser:
     p.add_argument("task", help="task YAML")
     p.add_argument("--seed", type=seed, default=0)
     p.add_argument("-k", type=positive_int, default=20, help="how many skeletons")
-    p.add_argument("--max-length", type=positive_int, default=defaults.max_length, help="longest plan, in actions")
+    p.add_argument("--max-length", type=plan_length, default=defaults.max_length, help="longest plan, in actions")
     p.add_argument("--compact", action="store_true", help="drop continuous parameters")
     p.add_argument("--pddl", default=None, help="also write domain.pddl and problem.pddl into this new folder")
     p.set_defaults(func=cmd_skeletons)
@@ -101,7 +101,7 @@ def build_parser() -> OneLineParser:
     p.add_argument("--skeletons", type=positive_int, default=labels.skeletons, help="K: skeletons per problem")
     p.add_argument("--samples", type=positive_int, default=labels.samples, help="binder samples per skeleton")
     p.add_argument("--labels", choices=LABEL_MODES, default=labels.labels, help="refine all, or first-solution")
-    p.add_argument("--workers", type=positive_int, default=None, help="default: one per core (Ray: per CPU)")
+    p.add_argument("--workers", type=worker_count, default=None, help="default: one per core (Ray: per CPU)")
     p.add_argument("--backend", choices=BACKENDS, default="local")
     p.add_argument("--address", default=None, help="for --backend ray: a running cluster (default: a local Ray)")
     p.add_argument("--no-share", action="store_true", help="refine every skeleton from scratch (same labels)")
@@ -168,22 +168,6 @@ def build_parser() -> OneLineParser:
     return parser
 
 
-@contextmanager
-def _sigterm_as_exception() -> Iterator[None]:
-    def handler(signum: int, frame: FrameType | None) -> None:
-        raise Terminated
-
-    try:
-        previous = signal.signal(signal.SIGTERM, handler)
-    except ValueError:  # not the main thread: leave signals alone
-        yield
-        return
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-
-
 def _one_line(message: object) -> str:
     return " ".join(str(message).split())
 
@@ -194,7 +178,7 @@ def main(argv: list[str] | None = None) -> int:
     level = [logging.WARNING, logging.INFO, logging.DEBUG][min(args.verbose, 2)]
     logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s")
     try:
-        with _sigterm_as_exception():
+        with signals_as_exceptions():
             return int(args.func(args))
     except PigiError as exc:
         print(f"pigi: error: {_one_line(exc)}", file=sys.stderr)
@@ -205,20 +189,7 @@ def main(argv: list[str] | None = None) -> int:
         return 141
 
 
-def entry() -> None:
-    """The console script. Ctrl-C and SIGTERM unwind `main` (every output folder's staging is removed on
-    the way), then exit at once from inside the handler: freeing a SAPIEN scene that the signal caught
-    half-built crashes in its destructor, which would turn exit 130/143 into a segfault."""
-    try:
-        code = main()
-    except (KeyboardInterrupt, Terminated) as exc:
-        what, code = ("terminated", 143) if isinstance(exc, Terminated) else ("interrupted", 130)
-        print(f"pigi: {what}; unfinished output removed", file=sys.stderr)
-        sys.stdout.flush()
-        sys.stderr.flush()
-        os._exit(code)
-    sys.exit(code)
-
-
 if __name__ == "__main__":
+    from pigi_sapien.cli.entry import entry
+
     entry()

@@ -2,9 +2,10 @@
 
 import json
 import logging
+import sys
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, cast
+from typing import TYPE_CHECKING, Any, cast
 
 import imageio.v2 as imageio
 import numpy as np
@@ -22,6 +23,9 @@ from pigi_sapien.planning.tamp import TampResult
 from pigi_sapien.world.builder import build_scene
 from pigi_sapien.world.replay import replay_frames
 from pigi_sapien.world.spec import SceneSpec
+
+if TYPE_CHECKING:
+    from pigi_sapien.learning.scorer import PigiScorer
 
 log = logging.getLogger(__name__)
 _DEFAULTS = PlannerDefaults()
@@ -52,12 +56,22 @@ def make_scorer(options: PlanOptions, task: str) -> Scorer:
         from pigi_sapien.learning.scorer import PigiScorer, shipped_checkpoint
 
         path = options.checkpoint or shipped_checkpoint(task)
-        return PigiScorer.load(path, accept=_DEFAULTS.accept if spec.binary else None)
+        scorer = PigiScorer.load(path, accept=_DEFAULTS.accept if spec.binary else None)
+        warn_task_mismatch(scorer, path, task)
+        return scorer
     if options.planner == "oracle":
         if options.oracle is None:
             raise PigiError("--planner oracle needs --oracle PLAN.json (a solved plan of this problem)")
         return OracleScorer(frozenset({read_solution_skeleton(options.oracle)}))
     return BaselineScorer()
+
+
+def warn_task_mismatch(scorer: "PigiScorer", path: Path, task: str) -> None:
+    from pigi_sapien.learning.scorer import task_mismatch
+
+    warning = task_mismatch(scorer.checkpoint, path, task)
+    if warning is not None:
+        print(f"pigi: warning: {warning}", file=sys.stderr)
 
 
 def read_solution_skeleton(path: Path) -> tuple[tuple[str, ...], ...]:
@@ -138,8 +152,10 @@ def _write(
         "skeletons_found": result.skeletons_found,
         "batches": result.batches,
         "false_positives": result.false_positives,
+        "skipped": result.skipped,
         "attempts": [
             {
+                "rank": a.rank,
                 "skeleton": a.skeleton.compact,
                 "length": len(a.skeleton),
                 "score": a.score,

@@ -2,10 +2,16 @@
 model card and training curves beside it."""
 
 import argparse
+import contextlib
+import os
 import shlex
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from pigi_sapien.errors import PigiError
+
+if TYPE_CHECKING:
+    from pigi_sapien.learning.config import TrainConfig
 
 
 def check_checkpoint_target(out: Path) -> None:
@@ -26,19 +32,36 @@ def check_checkpoint_target(out: Path) -> None:
     parent = out.parent
     while not parent.exists():
         parent = parent.parent
-    if not parent.is_dir() or not _writable(parent):
-        raise PigiError(f"out: cannot write into {parent}")
+    if not parent.is_dir():
+        raise PigiError(f"out: {out} cannot be created: {parent} is a file")
 
 
-def _writable(path: Path) -> bool:
-    import os
+def make_checkpoint_folder(out: Path) -> list[Path]:
+    """Create the checkpoint's folder and a test file in it (then remove the file), so that a path that
+    cannot be written fails now, not after training: `os.access` says yes to root even where writing
+    fails (/proc, a read-only mount). Returns the folders made, deepest first, for `remove_new_folders`."""
+    made = [p for p in (out.parent, *out.parent.parents) if not p.exists()]
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        probe = out.with_name(f".{out.name}.probe-{os.getpid()}")
+        with probe.open("wb") as f:
+            f.write(b"pigi train")
+        probe.unlink()
+    except OSError as exc:
+        remove_new_folders(made)
+        raise PigiError(f"out: {out} cannot be written: {exc.strerror or exc}") from None
+    return made
 
-    return os.access(path, os.W_OK | os.X_OK)
+
+def remove_new_folders(made: list[Path]) -> None:
+    for folder in made:
+        with contextlib.suppress(OSError):
+            folder.rmdir()  # only if still empty
 
 
 def cmd_train(args: argparse.Namespace) -> int:
     from pigi_sapien.data.generate import code_version
-    from pigi_sapien.data.store import open_dataset
+    from pigi_sapien.data.integrity import open_verified
     from pigi_sapien.learning.config import load_train_config
 
     code = code_version()  # the code that trains: taken now, not after an hour of edits elsewhere
@@ -46,7 +69,16 @@ def cmd_train(args: argparse.Namespace) -> int:
     out = Path(config.out)
     check_checkpoint_target(out)
     for path in config.datasets:
-        open_dataset(path).read_manifest()  # every dataset is there and readable before the work starts
+        open_verified(path)  # every dataset is a whole pigi dataset before the work starts
+    made = make_checkpoint_folder(out)
+    try:
+        return _train(args, config, out, code)
+    except BaseException:
+        remove_new_folders(made)  # nothing of a failed run is left, not even the folders it made
+        raise
+
+
+def _train(args: argparse.Namespace, config: "TrainConfig", out: Path, code: str) -> int:
 
     from pigi_sapien.data.training_set import load_training_problems
     from pigi_sapien.learning.card import write_card, write_curves
@@ -106,6 +138,7 @@ def cmd_score(args: argparse.Namespace) -> int:
     """`pigi score CHECKPOINT TASK --seed N`: a sampled problem's first k skeletons ranked by PIGINet."""
     import time
 
+    from pigi_sapien.cli.plan import warn_task_mismatch
     from pigi_sapien.config.task import load_task
     from pigi_sapien.data.images import SpecScene
     from pigi_sapien.domain.extract import problem_from_spec
@@ -115,6 +148,7 @@ def cmd_score(args: argparse.Namespace) -> int:
 
     scorer = PigiScorer.load(Path(args.checkpoint))  # a bad checkpoint fails here, before the scene
     config = load_task(Path(args.task))
+    warn_task_mismatch(scorer, Path(args.checkpoint), config.task)
     spec = realise(config, args.seed).spec
     problem = problem_from_spec(spec)
     skeletons = ForbidSearch(problem).next_batch(args.k)

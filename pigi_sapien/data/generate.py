@@ -6,6 +6,7 @@ files: the same seeds give the same bytes whatever the back-end and worker count
 """
 
 import ctypes
+import gc
 import hashlib
 import logging
 import os
@@ -21,6 +22,7 @@ from tqdm import tqdm
 
 from pigi_sapien import __version__
 from pigi_sapien.config.task import TaskConfig
+from pigi_sapien.data.integrity import ResumeState, resume_state
 from pigi_sapien.data.label import label_problem
 from pigi_sapien.data.record import ProblemRecord
 from pigi_sapien.data.settings import Backend, LabelSettings
@@ -116,8 +118,29 @@ def _local(
 
     context = multiprocessing.get_context("spawn")
     initargs = (config.model_dump(mode="json"), settings, scenes)
-    with context.Pool(workers, _init_local, initargs, maxtasksperchild=None) as pool:
-        yield from pool.imap_unordered(_label_local, seeds)
+    pool = context.Pool(workers, _init_local, initargs, maxtasksperchild=None)
+    results = pool.imap_unordered(_label_local, seeds)
+    try:
+        while True:  # not `yield from` / `for`: their iterator would stay referenced until after `finally`
+            try:
+                outcome = next(results)
+            except StopIteration:
+                return
+            yield outcome
+    except BaseException as exc:
+        # A Ctrl-C raised inside the pool's iterator holds its frame (in the traceback, and in the IndexError
+        # it interrupted, as __context__), and so the pool: drop both, so that the pool is freed below.
+        exc.__traceback__ = None
+        exc.__context__ = None
+        raise
+    finally:
+        # Stop the workers and free the pool's queues now, so that their semaphores are released before
+        # pigi exits (pigi leaves by os._exit on Ctrl-C; otherwise multiprocessing's resource tracker
+        # warns about leaked semaphores after pigi's last line).
+        pool.terminate()
+        pool.join()
+        del results, pool
+        gc.collect()
 
 
 def _ray(
@@ -193,19 +216,22 @@ def generate(
     address: str | None = None,
     progress: bool = True,
     scenes: dict[int, str] | None = None,
+    resume: ResumeState | None = None,
 ) -> GenerateReport:
     """Label every seed the dataset lacks and store each as it arrives; the manifest follows each one.
     `workers`: processes (default one per core), or Ray actors (default one per CPU of the cluster).
-    `scenes`: seed -> a recorded `spec.json` (another dataset's) to label instead of sampling the seed."""
+    `scenes`: seed -> a recorded `spec.json` (another dataset's) to label instead of sampling the seed.
+    `resume`: what `data.integrity.resume_state` found (checked here when not given): a problem that does
+    not match the manifest stops the run before anything is written."""
     start = time.perf_counter()
     code = code_version()
-    have = set(folder.seeds())
-    summaries = {s: ProblemSummary.of(folder.read(s)) for s in sorted(have)}
-    checksums = folder.checksums(sorted(have))
-    skipped = _previous_skips(folder)
-    todo = [s for s in seeds if s not in have and s not in skipped]
+    state = resume if resume is not None else resume_state(folder)
+    summaries, checksums, skipped = dict(state.summaries), dict(state.checksums), dict(state.skipped)
+    todo = [s for s in seeds if s not in summaries and s not in skipped]
     if len(todo) < len(seeds):
         log.warning("resuming: %d of %d problems already there", len(seeds) - len(todo), len(seeds))
+    if state.adopted:
+        log.warning("adopted %d whole problems the manifest did not list yet", len(state.adopted))
     outcomes: Iterator[Outcome] = iter(())  # nothing to do: no workers started
     if todo and backend == "local":
         outcomes = _local(config, settings, todo, workers or cpu_count(), scenes)
@@ -230,17 +256,12 @@ def generate(
             bar.set_postfix_str(f"feasible {100 * counts['positive_share']:.1f}%, {labelled / hours:.0f} problems/h")
     finally:
         bar.close()
+        close = getattr(outcomes, "close", None)
+        if close is not None:
+            close()  # stops the workers now (pool or Ray), not when the generator is collected
     _write_manifest(folder, summaries, checksums, skipped)
     counts = label_counts(summaries.values())
     return GenerateReport(labelled, skipped, len(summaries), time.perf_counter() - start, counts)
-
-
-def _previous_skips(folder: DatasetFolder) -> dict[int, str]:
-    try:
-        manifest = folder.read_manifest()
-    except PigiError:
-        return {}
-    return {int(k): str(v) for k, v in dict(manifest.get("skipped", {})).items()}
 
 
 def _write_manifest(

@@ -8,7 +8,8 @@
 
 A problem folder is staged as `problems/.000017.tmp-PID` and renamed into place once every file is on
 disk, so after a kill at any moment a problem is there whole or not at all; a resumed run removes
-stale staging folders and labels only the seeds that are missing. One run at a time holds `DIR/.lock`.
+stale staging folders and labels only the seeds that are missing (`data.integrity` first checks what it
+keeps against the manifest). One run at a time holds `DIR/.lock`, which it removes when it made it.
 """
 
 import contextlib
@@ -164,6 +165,8 @@ def open_dataset(path: str | Path) -> DatasetFolder:
         raise PigiError(f"{root / DATASET_FILE}: unreadable ({exc})") from None
     if not isinstance(identity, dict):
         raise PigiError(f"{root / DATASET_FILE}: not a dataset description")
+    if not _is_dataset(root):
+        raise PigiError(f"{path}: not a pigi dataset (no {MARKER} of `pigi generate`; make one with `pigi generate`)")
     return DatasetFolder(root, identity)
 
 
@@ -187,11 +190,17 @@ def create_or_resume(raw: str, identity: dict[str, Any], option: str = "--out") 
         except OSError as exc:
             raise OutputError(f"{option} {raw} cannot be created: {exc.strerror or exc}") from None
         folder = DatasetFolder(target, identity)
-    lock_fd = os.open(target / LOCK, os.O_CREAT | os.O_RDWR, 0o644)
+    lock_path = target / LOCK
+    made_lock = not lock_path.exists()
+    try:
+        lock_fd = os.open(lock_path, os.O_CREAT | os.O_RDWR, 0o644)
+    except OSError as exc:
+        raise OutputError(f"{option} {raw}: cannot lock the dataset ({exc.strerror or exc})") from None
     try:
         try:
             fcntl.flock(lock_fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
+            made_lock = False  # the other run's
             raise OutputError(f"{option} {raw}: another pigi generate is writing this dataset") from None
         if created:
             marker = {"pigi_output": 1, "command": "generate", "dataset": FORMAT, "files": [DATASET_FILE]}
@@ -207,6 +216,9 @@ def create_or_resume(raw: str, identity: dict[str, Any], option: str = "--out") 
             _remove_new(folder, made)  # nothing labelled: leave no trace
         raise
     finally:
+        if made_lock:  # a run leaves the dataset as it found it: no lock file of its own behind
+            with contextlib.suppress(OSError):
+                lock_path.unlink()
         with contextlib.suppress(OSError):
             os.close(lock_fd)
 

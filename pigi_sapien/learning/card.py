@@ -39,8 +39,12 @@ def ours(path: Path) -> bool:
 
 def _write(path: Path, data: bytes) -> None:
     staging = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    staging.write_bytes(data)
-    os.replace(staging, path)
+    try:
+        staging.write_bytes(data)
+        os.replace(staging, path)
+    except BaseException:
+        staging.unlink(missing_ok=True)
+        raise
 
 
 def write_card(checkpoint: Path, info: dict[str, Any]) -> Path:

@@ -36,6 +36,11 @@ class Checkpoint:
     def settings(self) -> ModelSettings:
         return self.model.settings
 
+    @property
+    def tasks(self) -> frozenset[str]:
+        """The tasks of the datasets it was trained on (its model card's data table)."""
+        return frozenset(str(d.get("task", "")) for d in self.info.get("datasets", []) if isinstance(d, dict))
+
 
 def save_checkpoint(path: Path, model: PIGINet, info: dict[str, Any]) -> None:
     payload = {
@@ -50,8 +55,12 @@ def save_checkpoint(path: Path, model: PIGINet, info: dict[str, Any]) -> None:
     }
     path.parent.mkdir(parents=True, exist_ok=True)
     staging = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    torch.save(payload, staging)
-    os.replace(staging, path)
+    try:  # written whole beside the target, then renamed over it: a reader never sees half a checkpoint
+        torch.save(payload, staging)
+        os.replace(staging, path)
+    except BaseException:
+        staging.unlink(missing_ok=True)
+        raise
 
 
 def load_checkpoint(path: Path) -> Checkpoint:

@@ -40,14 +40,30 @@ def cached_checkpoint(path: Path) -> Checkpoint:
 def shipped_checkpoint(task: str) -> Path:
     """The shipped model for a task: `checkpoints/TASK/piginet.pt`; a split (`two_fridge_in_real`) uses its
     task's model; otherwise PIGI-all (`checkpoints/all/piginet.pt`)."""
-    base = task
-    for suffix in SPLIT_SUFFIXES:
-        base = base.removesuffix(suffix)
-    for name in (task, base, ALL_TASKS):
+    for name in (task, base_task(task), ALL_TASKS):
         path = CHECKPOINTS_DIR / name / "piginet.pt"
         if path.is_file():
             return path
     raise PigiError(f"no shipped PIGINet checkpoint for task {task!r} under {CHECKPOINTS_DIR}; give --checkpoint")
+
+
+def base_task(task: str) -> str:
+    """The task a split belongs to: `two_fridge_in_real` -> `two_fridge_in`."""
+    for suffix in SPLIT_SUFFIXES:
+        task = task.removesuffix(suffix)
+    return task
+
+
+def task_mismatch(checkpoint: Checkpoint, path: Path, task: str) -> str | None:
+    """A warning when a checkpoint was not trained on `task` (nor on the task its split belongs to): a
+    per-task model ranks another task's skeletons without having seen one."""
+    tasks = checkpoint.tasks
+    if not tasks or task in tasks or base_task(task) in tasks:
+        return None
+    return (
+        f"{path} was trained on {', '.join(sorted(tasks))}, not on {base_task(task)}: its ranking of this task's "
+        "skeletons is untested (use the task's own model or PIGI-all, checkpoints/all/piginet.pt)"
+    )
 
 
 def has_shipped_checkpoint(task: str) -> bool:

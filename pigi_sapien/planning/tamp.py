@@ -24,6 +24,7 @@ class Attempt:
     feasible: bool
     seconds: float
     reason: str = ""
+    rank: int = 0  # the skeleton's place in FORBID-SEARCH order (0: the first found)
 
 
 @dataclass
@@ -43,7 +44,10 @@ class TampResult(Generic[Plan]):
         """Skeletons found before the solution, in search order (Baseline's order), that were not refined."""
         if self.solution_rank is None:
             return 0
-        return self.solution_rank - (len(self.attempts) - 1)
+        # PIGI may refine skeletons found after the solution (a higher score in the same batch): only the
+        # refined ones found before it count against the skeletons found before it
+        refined_before = sum(a.rank < self.solution_rank for a in self.attempts)
+        return self.solution_rank - refined_before
 
     @property
     def total_seconds(self) -> float:
@@ -104,7 +108,9 @@ def batch_sorted_tamp(
             plan, reason = refine(skeleton, seconds_left())
             seconds = time.perf_counter() - t0
             result.refine_seconds += seconds
-            result.attempts.append(Attempt(skeleton, scores[index], plan is not None, seconds, reason))
+            result.attempts.append(
+                Attempt(skeleton, scores[index], plan is not None, seconds, reason, rank=offset + index)
+            )
             log.info(
                 "%s %.2f %s (%.1f s)",
                 "bound" if plan is not None else "failed",

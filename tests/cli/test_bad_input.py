@@ -147,6 +147,22 @@ CASES = [
     ("list-catalog-wrong-shape", ["assets", "list", "--root", "inputs/bad_catalog"], 2, "malformed catalog entry"),
     ("list-missing-root", ["assets", "list", "--root", "inputs/no_such_root"], 2, "asset root not found"),
     ("unknown-planner", ["plan", PICK, "--planner", "pigi9", "--out", "o"], 2, "invalid choice"),
+    # Counts and seeds beyond what the tool supports (they used to end in MemoryError / OverflowError).
+    ("generate-n-1e18", ["generate", PICK, "-n", "1000000000000000000", "--out", "o"], 2, "-n: must be at most"),
+    ("generate-n-1e30", ["generate", PICK, "-n", str(10**30), "--out", "o"], 2, "-n: must be at most"),
+    ("generate-seed-1e30", ["generate", PICK, "-n", "2", "--seed", str(10**30), "--out", "o"], 2, "32-bit"),
+    (
+        "generate-last-seed-past-32-bit",
+        ["generate", PICK, "-n", "5", "--seed", "4294967294", "--out", "o"],
+        2,
+        "32-bit",
+    ),
+    ("generate-a-million-workers", ["generate", PICK, "-n", "1", "--workers", "1000000", "--out", "o"], 2, "at most"),
+    ("generate-10000-digits", ["generate", PICK, "-n", "9" * 10000, "--out", "o"], 2, "at most 40 digits"),
+    ("plan-seed-1e30", ["plan", PICK, "--seed", str(10**30), "--out", "o"], 2, "32-bit"),
+    ("plan-timeout-1e300", ["plan", PICK, "--timeout", "1e300", "--out", "o"], 2, "at most"),
+    ("skeletons-k-1e18", ["skeletons", PICK, "-k", "1000000000000000000"], 2, "-k: must be at most"),
+    ("skeletons-max-length-1e6", ["skeletons", PICK, "--max-length", "1000000"], 2, "--max-length: must be at most"),
     # Bad input that used to be accepted silently: refused, or honoured.
     ("skeleton-seconds-negative", ["plan", PICK, "--skeleton-seconds", "-1", "--out", "o"], 2, "--skeleton-seconds"),
     ("timeout-nan", ["plan", PICK, "--timeout", "nan", "--out", "o"], 2, "finite"),

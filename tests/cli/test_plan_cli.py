@@ -75,13 +75,22 @@ def test_bad_plan_arguments_exit_2(tmp_path: Path, args: list[str], message: str
 
 
 def test_timeout_is_honoured(tmp_path: Path) -> None:
-    """Binding a two_fridge_in plan takes seconds; with --timeout 0.3 the run stops within a second of it, though
-    one skeleton's refinement may take up to --skeleton-seconds (40 s)."""
+    """Binding a two_fridge_in plan takes seconds; with --timeout 0.3 the run stops at it: no refinement starts
+    after the deadline (measured from the run's own split, so it holds on a loaded machine), and the one that
+    runs across it stops there, not at --skeleton-seconds (40 s). The margin for that stop is 10 s: a machine
+    many times slower than this one still passes, a refinement that ignored the deadline does not."""
     out = tmp_path / "short"
     result = _pigi("plan", "tasks/two_fridge_in.yaml", "--seed", "0", "--timeout", "0.3", "--no-gif", "--out", str(out))
     plan = json.loads((out / "plan.json").read_text())
     assert result.returncode == 1 and plan["status"] == "timeout"
-    assert plan["seconds"]["total"] < 1.3
+    seconds = plan["seconds"]
+    started_before_the_deadline = (
+        seconds["search"] + seconds["scoring"] + sum(a["seconds"] for a in plan["attempts"][:-1])
+    )
+    assert started_before_the_deadline < 0.3
+    if plan["attempts"]:  # none when search and scoring alone took past the deadline (a loaded machine)
+        assert "stopped at the planning timeout" in plan["attempts"][-1]["failure"]
+    assert seconds["total"] < 0.3 + 10
 
 
 def test_pigi_plans_with_the_shipped_checkpoint(tmp_path: Path) -> None:
@@ -94,3 +103,28 @@ def test_pigi_plans_with_the_shipped_checkpoint(tmp_path: Path) -> None:
     assert "solved" in result.stdout and "skipped" in result.stdout
     plan = json.loads((out / "plan.json").read_text())
     assert plan["status"] == "solved" and all(0 <= a["score"] <= 1 for a in plan["attempts"])
+    # the summary's counts against the refined list: skipped = found before the solution and not refined
+    solution = plan["attempts"][-1]["rank"]
+    assert plan["skipped"] == solution - sum(a["rank"] < solution for a in plan["attempts"]) >= 0
+    assert f"skipped {plan['skipped']} (found before the solution" in result.stdout
+    assert plan["false_positives"] == len(plan["attempts"]) - 1
+
+
+def test_pigi_counts_add_up_when_solved_in_a_later_batch(tmp_path: Path) -> None:
+    """Batches of 2 on a problem whose first five skeletons (Baseline's order) are infeasible (its recorded
+    labels in datasets/two_fridge_pick/test): PIGI refines across batches in its own order, and the summary's
+    skipped count is the skeletons found before the solution that were not refined, never negative."""
+    out = tmp_path / "later"
+    result = _pigi(
+        "plan", "tasks/two_fridge_pick.yaml", "--seed", "100007", "--planner", "pigi", "-k", "2", "--no-gif",
+        "--out", str(out),
+    )  # fmt: skip
+    assert result.returncode == 0, result.stdout + result.stderr
+    plan = json.loads((out / "plan.json").read_text())
+    assert plan["status"] == "solved" and plan["batches"] >= 3
+    ranks = [a["rank"] for a in plan["attempts"]]
+    solution = ranks[-1]
+    assert solution >= 5 and len(set(ranks)) == len(ranks)
+    assert plan["skipped"] == solution - sum(r < solution for r in ranks) >= 0
+    assert plan["false_positives"] == len(ranks) - 1
+    assert f"refined {len(ranks)}, false positives {len(ranks) - 1}, skipped {plan['skipped']} " in result.stdout

@@ -84,7 +84,7 @@ def test_kill_9_mid_run_then_the_same_command_finishes_it(reference: Path, tmp_p
     process = subprocess.Popen(command, cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 300
     while time.monotonic() < deadline and len(list((out / "problems").glob("0*"))) < 2:
-        time.sleep(0.2)
+        time.sleep(0.01)
     os.kill(process.pid, signal.SIGKILL)
     process.wait()
     done = sorted(p.name for p in (out / "problems").glob("0*"))

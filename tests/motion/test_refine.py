@@ -178,7 +178,7 @@ def test_a_deadline_stops_refinement_inside_a_binder_and_restores_the_scene() ->
     before = ctx.snapshot()
     start = time.perf_counter()
     failed = sample_plan(ctx, problem, with_door, Budget(seconds=60), deadline=start + 0.05)
-    assert time.perf_counter() - start < 1.0
+    assert time.perf_counter() - start < 10.0  # stopped by the deadline, not the 60 s budget (margin for load)
     assert isinstance(failed, RefineFailure) and failed.reason.startswith("stopped at the planning timeout")
     assert failed.ended == "timeout"
     assert ctx.world.deadline is None  # later refinements are not cut short

@@ -53,3 +53,34 @@ def test_exhausted_and_timeout() -> None:
     assert result.status == "exhausted" and len(result.attempts) == 2  # the only two skeletons up to 6
     slow = batch_sorted_tamp(problem, BaselineScorer(), never, k=5, timeout=0.0)
     assert slow.status == "timeout" and slow.plan is None
+
+
+class _LaterFirst:
+    """Scores skeletons by their place in search order: a learned scorer that prefers longer plans."""
+
+    name = "later-first"
+
+    def score(self, problem: object, skeletons: list[Skeleton]) -> list[float]:
+        return [0.6 + 0.01 * i for i in range(len(skeletons))]
+
+
+def test_skipped_counts_only_unrefined_skeletons_found_before_the_solution() -> None:
+    """Solved in a later batch after refining skeletons found after the solution (PIGI's order): the count of
+    skipped skeletons is the solution's rank less the refined skeletons ranked before it, never negative."""
+    problem = one_door_problem(cheese=True)
+    order = ForbidSearch(problem).next_batch(12)
+    target = order[4]  # in the second batch of 3: refined after order[5], which scores higher
+    seen: list[Skeleton] = []
+
+    def refine(s: Skeleton, seconds_left: float) -> tuple[str | None, str]:
+        seen.append(s)
+        return ("bound", "") if s == target else (None, "no IK")
+
+    result = batch_sorted_tamp(problem, _LaterFirst(), refine, k=3, timeout=10)  # type: ignore[arg-type]
+    assert result.status == "solved" and result.batches == 2
+    assert seen == [order[2], order[1], order[0], order[5], order[4]]
+    assert [a.rank for a in result.attempts] == [2, 1, 0, 5, 4]
+    assert result.solution_rank == 4
+    refined_before = {a.rank for a in result.attempts if a.rank < 4}
+    assert result.skipped == 4 - len(refined_before) == 1  # order[3], never refined
+    assert result.false_positives == len(result.attempts) - 1

@@ -124,36 +124,45 @@ def test_fallback_swap_recovers_a_run_killed_between_its_renames(
 
 
 LOOP = """
-import sys, time
+import sys
 from pathlib import Path
 from pigi_sapien.storage import OutputFolder, exchange
 exchange.force_fallback = sys.argv[2] == "fallback"
-out = Path(sys.argv[1])
+out, run = Path(sys.argv[1]), sys.argv[3]
 for generation in range(10**6):
     with OutputFolder.open(out, "test") as folder:
         for i in range(40):
-            (folder.staging / f"f{i}.txt").write_text(f"generation {generation}")
+            (folder.staging / f"f{i}.txt").write_text(f"run {run} generation {generation}")
         folder.commit()
+    print(generation, flush=True)  # evidence for the test: this generation is in place
 """
 
 
 @pytest.mark.parametrize("mode", ["exchange", "fallback"])
 def test_kill_9_at_random_moments_never_loses_the_results(tmp_path: Path, mode: str) -> None:
+    """Each run is killed after it has reported a random number of replacements (evidence, not a guessed
+    import time), a random fraction of a replacement later: the folder is always whole, one generation."""
     out = tmp_path / "out"
     _write(out, "generation start", files=1)
     rng = np.random.default_rng(0)
     generations = set()
-    for _ in range(12):
-        proc = subprocess.Popen([sys.executable, "-c", LOOP, str(out), mode], cwd=REPO)
-        time.sleep(float(rng.uniform(0.3, 1.2)))  # imports take ~0.2 s; then it replaces `out` over and over
+    for run in range(12):
+        proc = subprocess.Popen(
+            [sys.executable, "-c", LOOP, str(out), mode, str(run)], cwd=REPO, stdout=subprocess.PIPE
+        )
+        assert proc.stdout is not None
+        for _ in range(int(rng.integers(1, 4))):
+            assert proc.stdout.readline(), "the child stopped before replacing the folder"
+        time.sleep(float(rng.uniform(0.0, 0.02)))  # somewhere inside a later replacement (each takes ms)
         proc.send_signal(signal.SIGKILL)
         proc.wait()
+        proc.stdout.close()
         if mode == "fallback":
             clean_stale(out)  # the next run's first step: a kill between the two renames is undone
         generations.add(_whole(out))  # always there, always whole: one generation, every file listed
     clean_stale(out)
     assert _leftovers(tmp_path) == []
-    assert len(generations) > 3  # the kills did land while the folder was being replaced
+    assert len({g.split(" generation")[0] for g in generations}) == 12  # every run had replaced the folder
 
 
 def test_real_render_killed_at_random_moments(tmp_path: Path) -> None:
