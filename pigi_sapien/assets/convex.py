@@ -62,6 +62,40 @@ def voxel_boxes(mesh: trimesh.Trimesh, scale: float) -> list[trimesh.Trimesh]:
     """Boxes covering a (possibly open, thin-walled) surface mesh, one voxel thick at least (`scale`:
     metres per model unit, so walls are VOXEL thick in the scene)."""
     pitch = max(VOXEL / scale, float(max(mesh.extents)) / MAX_VOXELS)
+    return [
+        trimesh.creation.box(extents=b - a, transform=trimesh.transformations.translation_matrix((a + b) / 2))
+        for a, b in _cached_voxel_corners(mesh, pitch)
+    ]
+
+
+def _cached_voxel_corners(mesh: trimesh.Trimesh, pitch: float) -> np.ndarray:
+    """`_voxel_corners`, from the disk cache when this mesh was voxelised at this pitch before: voxelising a
+    full-size fridge's body takes ~30 s on this CPU (trimesh subdivides it to the pitch), and every command
+    and test that builds its collision pieces would pay it again. The corners are stored as float64, so a
+    cached result is the computed one bit for bit."""
+    digest = hashlib.sha1(f"{METHOD_VERSION} {pitch!r}".encode())
+    for array in (np.ascontiguousarray(mesh.vertices, dtype=np.float64), np.ascontiguousarray(mesh.faces)):
+        digest.update(f"{array.dtype} {array.shape}".encode())
+        digest.update(array.tobytes())
+    path = cache_dir() / "voxels" / f"{digest.hexdigest()[:20]}.npy"
+    if path.is_file():
+        try:
+            cached = np.load(path, allow_pickle=False)
+            if cached.ndim == 3 and cached.shape[1:] == (2, 3):
+                return cached
+        except (OSError, ValueError):
+            pass  # unreadable: computed again and replaced
+    corners = _voxel_corners(mesh, pitch)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp-", suffix=".npy")
+    with os.fdopen(fd, "wb") as sink:
+        np.save(sink, corners, allow_pickle=False)
+    os.replace(tmp, path)
+    return corners
+
+
+def _voxel_corners(mesh: trimesh.Trimesh, pitch: float) -> np.ndarray:
+    """The (lo, hi) corners of the boxes that cover the mesh's voxels, merged greedily: shape (n, 2, 3)."""
     grid = trimesh.voxel.creation.voxelize(mesh, pitch)
     origin = grid.transform[:3, 3] - pitch / 2  # centre of voxel (0,0,0) minus half a voxel
     out = []
@@ -71,10 +105,8 @@ def voxel_boxes(mesh: trimesh.Trimesh, scale: float) -> list[trimesh.Trimesh]:
         a = np.maximum(origin + lo * pitch, lo_bound)
         b = np.minimum(origin + hi * pitch, hi_bound)
         b = np.maximum(b, a + 1e-4)
-        out.append(
-            trimesh.creation.box(extents=b - a, transform=trimesh.transformations.translation_matrix((a + b) / 2))
-        )
-    return out
+        out.append((a, b))
+    return np.array(out, dtype=np.float64).reshape(-1, 2, 3)
 
 
 def collision_pieces(

@@ -1,6 +1,7 @@
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from pigi_sapien.assets.convex import collision_pieces, greedy_boxes, simulation_urdf
 from pigi_sapien.assets.geometry import derive_geometry
@@ -52,3 +53,30 @@ def test_a_copy_of_a_model_elsewhere_gets_its_own_simulation_urdf(tmp_path: Path
     first = simulation_urdf(original, geometry.body_links, geometry.scale)
     second = simulation_urdf(copied, geometry.body_links, geometry.scale)
     assert first != second and str(copy) in second.read_text() and str(copy) not in first.read_text()
+
+
+def test_cached_voxel_boxes_are_the_computed_ones_bit_for_bit(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A hollow body's boxes from the disk cache (second call) equal the ones computed (first call) and those
+    of the voxeliser itself, exactly: the cache cannot change a collision piece, so no label changes."""
+    import trimesh
+
+    from pigi_sapien.assets import convex
+
+    monkeypatch.setenv("PIGI_CACHE_DIR", str(tmp_path))
+    # an open box (a fridge body without its front), as thin-walled as the real ones
+    walls = [trimesh.creation.box(extents=e, transform=trimesh.transformations.translation_matrix(c))
+             for e, c in (((0.5, 0.02, 0.8), (0, 0.24, 0)), ((0.5, 0.02, 0.8), (0, -0.24, 0)),
+                          ((0.02, 0.5, 0.8), (-0.24, 0, 0)), ((0.5, 0.5, 0.02), (0, 0, 0.39)),
+                          ((0.5, 0.5, 0.02), (0, 0, -0.39)))]  # fmt: skip
+    mesh = trimesh.util.concatenate(walls)
+    pitch = 0.012
+    computed = convex._voxel_corners(mesh, pitch)
+    first = convex._cached_voxel_corners(mesh, pitch)
+    assert len(list((tmp_path / "voxels").iterdir())) == 1
+    second = convex._cached_voxel_corners(mesh, pitch)
+    assert computed.shape[0] > 10 and np.array_equal(first, computed) and np.array_equal(second, computed)
+    assert second.dtype == np.float64
+    boxes = convex.voxel_boxes(mesh, 1.0)  # scale 1: the pitch is VOXEL, as above
+    assert np.allclose(np.array([b.bounds for b in boxes]), computed)
+    (next((tmp_path / "voxels").iterdir())).write_bytes(b"broken")  # a damaged entry is computed again
+    assert np.array_equal(convex._cached_voxel_corners(mesh, pitch), computed)
