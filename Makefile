@@ -14,10 +14,11 @@ setup: system $(STAMP)
 system:
 	@bash scripts/setup_system.sh
 
-# uv (from PyPI, into the venv) installs the lock: 35 s with a cold cache and 3 s with a warm one on the
-# 2-core machine, against about 4 minutes for pip with a warm cache (torch's CUDA wheels dominate).
+# uv (from PyPI, into the venv) installs the lock, compiling the bytecode as pip does (without it, every
+# process compiles torch's sources again where PYTHONDONTWRITEBYTECODE is set): 33 s with a warm cache on
+# the 2-core machine, against about 4 minutes for pip with a warm cache (torch's CUDA wheels dominate).
 UV_VERSION := 0.13.8
-UV := $(VENV)/bin/uv pip install -q --python $(VENV)/bin/python
+UV := $(VENV)/bin/uv pip install -q --compile-bytecode --python $(VENV)/bin/python
 
 $(STAMP): requirements.lock pyproject.toml
 	@$(PYTHON) -c 'import sys; assert sys.version_info[:2] == (3, 11), "Python 3.11 is required, found " + sys.version' 
@@ -37,6 +38,7 @@ lint: $(STAMP)
 # One test process per core (pytest-xdist), a test file per process at a time: module fixtures are built
 # once. ruff and mypy run inside it (tests/lint), beside the other tests; `make lint` runs them alone.
 test: setup
+	@$(VENV)/bin/python -m compileall -q -j 0 pigi_sapien tests scripts >/dev/null  # for PYTHONDONTWRITEBYTECODE=1
 	$(VENV)/bin/pytest -q -n auto --dist loadfile
 
 bench: setup
