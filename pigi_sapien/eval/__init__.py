@@ -1,0 +1,2 @@
+"""Evaluation: the planners side by side on the committed test sets (replay from recorded effort; live
+planning comes next)."""
