@@ -9,7 +9,7 @@ def entry() -> None:
     """Ctrl-C and SIGTERM unwind `main` (every output folder's staging is removed on the way), then exit at
     once: freeing a SAPIEN scene that the signal caught half-built crashes in its destructor, which would
     turn exit 130/143 into a segfault."""
-    from pigi_sapien.cli.signals import Terminated, signals_as_exceptions
+    from pigi_sapien.signals import Terminated, signals_as_exceptions
 
     try:
         with signals_as_exceptions():

@@ -27,11 +27,11 @@ from pigi_sapien.cli.commands import (
     cmd_skeletons,
 )
 from pigi_sapien.cli.dataset import cmd_dataset, cmd_generate
-from pigi_sapien.cli.signals import signals_as_exceptions
 from pigi_sapien.cli.train import cmd_score, cmd_train
 from pigi_sapien.data.settings import BACKENDS, LABEL_MODES, LabelSettings
 from pigi_sapien.errors import PigiError
 from pigi_sapien.planning.registry import PLANNERS, THRESHOLD_RULES, PlannerDefaults
+from pigi_sapien.signals import signals_as_exceptions
 
 log = logging.getLogger("pigi_sapien")
 

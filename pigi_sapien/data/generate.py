@@ -30,6 +30,7 @@ from pigi_sapien.data.stats import ProblemSummary, label_counts, timing
 from pigi_sapien.data.store import FORMAT, DatasetFolder, label_digest
 from pigi_sapien.errors import PigiError
 from pigi_sapien.paths import REPO_DIR
+from pigi_sapien.signals import signals_deferred
 from pigi_sapien.world.spec import SceneSpec
 
 log = logging.getLogger(__name__)
@@ -137,10 +138,11 @@ def _local(
         # Stop the workers and free the pool's queues now, so that their semaphores are released before
         # pigi exits (pigi leaves by os._exit on Ctrl-C; otherwise multiprocessing's resource tracker
         # warns about leaked semaphores after pigi's last line).
-        pool.terminate()
-        pool.join()
-        del results, pool
-        gc.collect()
+        with signals_deferred():  # a second Ctrl-C does not cut the pool's shutdown short
+            pool.terminate()
+            pool.join()
+            del results, pool
+            gc.collect()
 
 
 def _ray(

@@ -28,6 +28,7 @@ from typing import Any
 
 from pigi_sapien.data.record import LABEL_FILES, PROBLEM_FILES, ProblemRecord, dump_json
 from pigi_sapien.errors import PigiError
+from pigi_sapien.signals import signals_deferred
 from pigi_sapien.storage.guard import MARKER, OutputError, check_target, read_marker
 
 DATASET_FILE = "dataset.json"
@@ -176,14 +177,49 @@ def create_or_resume(raw: str, identity: dict[str, Any], option: str = "--out") 
 
     Refused with one line before any work: a path pigi must not write, a dataset made with other
     settings (the field is named), one another run is writing. A new folder that never received a
-    problem is removed again when the run fails."""
-    target = Path(os.path.abspath(Path(raw).expanduser()))
+    problem is removed again when the run fails. Ctrl-C and SIGTERM are held while the folder and its lock
+    are set up and taken down, so neither is left half done."""
     existing = check_dataset_target(raw, identity, option)
+    opened: _Opened | None = None
+    try:
+        with signals_deferred():
+            opened = _open_for_writing(raw, identity, option, existing)
+        yield opened.folder
+    except BaseException:
+        if opened is not None:
+            with signals_deferred():
+                _remove_own_staging(opened.folder)
+                if opened.created and not opened.folder.seeds():
+                    _remove_new(opened.folder, opened.made)  # nothing labelled: leave no trace
+        raise
+    finally:
+        if opened is not None:
+            with signals_deferred():
+                opened.release()
+
+
+@dataclass
+class _Opened:
+    folder: DatasetFolder
+    created: bool
+    made: list[Path]  # folders this run made, deepest first
+    lock_fd: int
+    made_lock: bool
+
+    def release(self) -> None:
+        if self.made_lock:  # a run leaves the dataset as it found it: no lock file of its own behind
+            with contextlib.suppress(OSError):
+                (self.folder.root / LOCK).unlink()
+        with contextlib.suppress(OSError):
+            os.close(self.lock_fd)
+
+
+def _open_for_writing(raw: str, identity: dict[str, Any], option: str, existing: DatasetFolder | None) -> _Opened:
+    target = Path(os.path.abspath(Path(raw).expanduser()))
+    made: list[Path] = []
     if existing is not None:
         folder = existing
-        created = False
     else:
-        created = True
         made = [p for p in (target, *target.parents) if not p.exists()]  # deepest first
         try:
             target.mkdir(parents=True, exist_ok=True)
@@ -195,14 +231,18 @@ def create_or_resume(raw: str, identity: dict[str, Any], option: str = "--out") 
     try:
         lock_fd = os.open(lock_path, os.O_CREAT | os.O_RDWR, 0o644)
     except OSError as exc:
+        if existing is None:
+            _remove_new(folder, made)
         raise OutputError(f"{option} {raw}: cannot lock the dataset ({exc.strerror or exc})") from None
+    opened = _Opened(folder, existing is None, made, lock_fd, made_lock)
     try:
-        try:
-            fcntl.flock(lock_fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            made_lock = False  # the other run's
-            raise OutputError(f"{option} {raw}: another pigi generate is writing this dataset") from None
-        if created:
+        fcntl.flock(lock_fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        opened.made_lock = False  # the other run's
+        opened.release()
+        raise OutputError(f"{option} {raw}: another pigi generate is writing this dataset") from None
+    try:
+        if existing is None:
             marker = {"pigi_output": 1, "command": "generate", "dataset": FORMAT, "files": [DATASET_FILE]}
             _write_atomic(target / MARKER, dump_json(marker))
             _write_atomic(target / DATASET_FILE, dump_json(identity))
@@ -210,17 +250,20 @@ def create_or_resume(raw: str, identity: dict[str, Any], option: str = "--out") 
         for stale in folder.problems.iterdir():
             if _STAGING.match(stale.name):
                 shutil.rmtree(stale, ignore_errors=True)  # a killed run's half-written problem
-        yield folder
     except BaseException:
-        if created and not folder.seeds():
-            _remove_new(folder, made)  # nothing labelled: leave no trace
+        if existing is None:
+            _remove_new(folder, made)
+        opened.release()
         raise
-    finally:
-        if made_lock:  # a run leaves the dataset as it found it: no lock file of its own behind
-            with contextlib.suppress(OSError):
-                lock_path.unlink()
-        with contextlib.suppress(OSError):
-            os.close(lock_fd)
+    return opened
+
+
+def _remove_own_staging(folder: DatasetFolder) -> None:
+    """This run's half-written problem, if it was stopped while writing one."""
+    with contextlib.suppress(OSError):
+        for stale in folder.problems.iterdir():
+            if _STAGING.match(stale.name) and stale.name.endswith(f".tmp-{os.getpid()}"):
+                shutil.rmtree(stale, ignore_errors=True)
 
 
 def check_dataset_target(raw: str, identity: dict[str, Any], option: str = "--out") -> DatasetFolder | None:

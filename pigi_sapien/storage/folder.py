@@ -24,6 +24,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 from pigi_sapien import __version__
+from pigi_sapien.signals import signals_deferred
 from pigi_sapien.storage import exchange
 from pigi_sapien.storage.guard import MARKER, OutputError, Target, check_target, listing
 
@@ -46,12 +47,18 @@ class OutputFolder:
     @staticmethod
     @contextlib.contextmanager
     def open(raw: str | Path, command: str, option: str = "--out") -> Iterator["OutputFolder"]:
-        """Check the target and stage its replacement; on any exit without `commit`, undo everything."""
-        folder = _stage(check_target(raw, option), command)
+        """Check the target and stage its replacement; on any exit without `commit`, undo everything. Ctrl-C
+        and SIGTERM are held while the staging is made and removed, so neither is left half done."""
+        target = check_target(raw, option)
+        folder: OutputFolder | None = None
         try:
+            with signals_deferred():
+                folder = _stage(target, command)
             yield folder
         finally:
-            folder._close()
+            if folder is not None:
+                with signals_deferred():
+                    folder._close()
 
     def commit(self) -> None:
         """Swap the staged folder into place, marked with the command, version, time and its files."""
@@ -67,13 +74,14 @@ class OutputFolder:
         out = self.path
         # Someone may have written into the target while we worked: check again right before the swap.
         target = check_target(out, self.target.option)
-        if target.exists:
-            swap_old = _sibling(out, self._token, "old")
-            exchange.swap(self.staging, out, swap_old)
-            shutil.rmtree(swap_old, ignore_errors=True)
-        else:
-            os.replace(self.staging, out)
-        self.committed = True
+        with signals_deferred():  # the swap and the record of it are one step for Ctrl-C
+            if target.exists:
+                swap_old = _sibling(out, self._token, "old")
+                exchange.swap(self.staging, out, swap_old)
+                shutil.rmtree(swap_old, ignore_errors=True)
+            else:
+                os.replace(self.staging, out)
+            self.committed = True
         log.info("wrote %s", out)
 
     @property

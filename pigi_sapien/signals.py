@@ -5,8 +5,10 @@ libraries guard an optional import with `except BaseException` (trimesh does, ar
 swallows a KeyboardInterrupt raised inside that import: the run then carries on as if nothing happened,
 or a half-initialised module fails later with a NameError. So a signal that arrives while any import is
 running is held, and raised as soon as the import stack has unwound (looked at again every 20 ms);
-elsewhere it is raised at once, as Python does. `cli.entry` installs this before it imports anything of
-pigi's, so the window in which Python's own handling applies is the interpreter's start-up alone.
+elsewhere it is raised at once, as Python does. Sections that must not be cut in two (making or removing
+a staging folder, a swap, stopping the worker pool) hold signals the same way (`signals_deferred`).
+`cli.entry` installs this before it imports anything of pigi's, so the window in which Python's own
+handling applies is the interpreter's start-up alone.
 """
 
 import os
@@ -19,7 +21,10 @@ from types import FrameType
 
 _RECHECK_SECONDS = 0.02
 _held: int | None = None  # a signal that arrived inside an import and is not raised yet
-_lock = threading.Lock()  # between the handler and the thread that sends a held signal again
+_deferring = 0  # nesting depth of `signals_deferred` sections
+# Between the handler and the thread that sends a held signal again. Reentrant: the handler runs in the main
+# thread, which may hold it already (a signal arriving inside `signals_as_exceptions`' own `with _lock`).
+_lock = threading.RLock()
 
 
 class Terminated(BaseException):
@@ -47,9 +52,22 @@ def _send_again_until_raised() -> None:
             os.kill(os.getpid(), _held)
 
 
+@contextmanager
+def signals_deferred() -> Iterator[None]:
+    """A section that a signal must not cut in two (a staging folder being made or removed, a swap): a
+    SIGINT or SIGTERM arriving inside it is held like one inside an import and raised just after it. Without
+    `signals_as_exceptions` installed (pigi used as a library), Python's own handling applies."""
+    global _deferring
+    _deferring += 1
+    try:
+        yield
+    finally:
+        _deferring -= 1
+
+
 def _on_signal(signum: int, frame: FrameType | None) -> None:
     global _held
-    if inside_import(frame):
+    if _deferring or inside_import(frame):
         # Held, and sent again shortly by a helper thread; raised then if no import runs any more.
         # (No SIGALRM for this: pytest-timeout and others own that one.)
         if _held is None:
