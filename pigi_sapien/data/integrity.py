@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from pigi_sapien.data.record import PROBLEM_FILES
+from pigi_sapien.data.record import PROBLEM_FILES, ProblemRecord
 from pigi_sapien.data.stats import ProblemSummary
 from pigi_sapien.data.store import (
     MANIFEST_FILE,
@@ -120,7 +120,8 @@ def resume_state(folder: DatasetFolder) -> ResumeState:
     exists = (folder.root / MANIFEST_FILE).exists()
     manifest = read_checked_manifest(folder) if exists else Manifest((), {}, {})
     summaries: dict[int, ProblemSummary] = {}
-    checksums: dict[str, str] = {}
+    # read_checked_manifest lists only files of listed problems, and check_problem finds every one of each
+    checksums = dict(manifest.files)
     for seed in manifest.seeds:
         try:
             check_problem(folder, seed, manifest.files)
@@ -129,7 +130,6 @@ def resume_state(folder: DatasetFolder) -> ResumeState:
                 f"{exc}; nothing was changed: restore the file, or remove problem {seed}'s folder to label it again"
             ) from None
         summaries[seed] = ProblemSummary.of(_read(folder, seed))
-        checksums.update({k: v for k, v in manifest.files.items() if k.startswith(f"{PROBLEMS}/{problem_name(seed)}/")})
     adopted = [s for s in folder.seeds() if s not in summaries]
     for seed in adopted:
         where = folder.problems / problem_name(seed)
@@ -141,7 +141,7 @@ def resume_state(folder: DatasetFolder) -> ResumeState:
     return ResumeState(summaries, checksums, dict(manifest.skipped), adopted)
 
 
-def _read(folder: DatasetFolder, seed: int) -> Any:
+def _read(folder: DatasetFolder, seed: int) -> ProblemRecord:
     try:
         return folder.read(seed)
     except PigiError as exc:
