@@ -10,6 +10,8 @@ REPO_DIR = PACKAGE_DIR.parent
 PARTNET_ASSETS_DIR = REPO_DIR / "partnet_assets"
 TASKS_DIR = REPO_DIR / "tasks"
 CHECKPOINTS_DIR = REPO_DIR / "checkpoints"
+DATASETS_DIR = REPO_DIR / "datasets"
+EVAL_DIR = REPO_DIR / "eval"
 
 
 def cache_dir() -> Path:

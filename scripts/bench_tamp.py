@@ -14,40 +14,44 @@ resumes where it stopped. Run: `.venv/bin/python scripts/bench_tamp.py --problem
 
 import argparse
 import json
-import multiprocessing
 import statistics
 import time
 from pathlib import Path
 from typing import Any
 
+from pigi_sapien.jobs import run_jobs
+
 TASKS = ("one_fridge_table_pick", "two_fridge_pick", "one_fridge_table_in", "two_fridge_in")
 
 
-def run_one(job: tuple[str, int, float, bool]) -> dict[str, Any]:
-    from pigi_sapien.config.task import load_task
-    from pigi_sapien.data.session import ProblemSession, planner_budget
-    from pigi_sapien.paths import TASKS_DIR
-    from pigi_sapien.planning.scorers import BaselineScorer
+class BenchWorker:
+    """A long-lived worker (`pigi_sapien.jobs`): the robot's files and the planner's caches load once."""
 
-    task, seed, timeout, backjump = job
-    start = time.perf_counter()
-    session = ProblemSession.open(load_task(TASKS_DIR / f"{task}.yaml"), seed)
-    realised = session.realised
-    result = session.plan(BaselineScorer(), planner_budget(backjump=backjump), timeout=timeout)
-    return {
-        "task": task,
-        "seed": seed,
-        "status": result.status,
-        "backjump": backjump,
-        "fridges": [o.model.key for o in realised.spec.objects if o.kind == "fridge"],
-        "planning_seconds": result.total_seconds,
-        "wall_seconds": time.perf_counter() - start,
-        "false_positives": result.false_positives,
-        "attempts": [
-            {"length": len(a.skeleton), "feasible": a.feasible, "seconds": a.seconds, "reason": a.reason}
-            for a in result.attempts
-        ],
-    }
+    def run(self, job: tuple[str, int, float, bool]) -> dict[str, Any]:
+        from pigi_sapien.config.task import load_task
+        from pigi_sapien.data.session import ProblemSession, planner_budget
+        from pigi_sapien.paths import TASKS_DIR
+        from pigi_sapien.planning.scorers import BaselineScorer
+
+        task, seed, timeout, backjump = job
+        start = time.perf_counter()
+        session = ProblemSession.open(load_task(TASKS_DIR / f"{task}.yaml"), seed)
+        realised = session.realised
+        result = session.plan(BaselineScorer(), planner_budget(backjump=backjump), timeout=timeout)
+        return {
+            "task": task,
+            "seed": seed,
+            "status": result.status,
+            "backjump": backjump,
+            "fridges": [o.model.key for o in realised.spec.objects if o.kind == "fridge"],
+            "planning_seconds": result.total_seconds,
+            "wall_seconds": time.perf_counter() - start,
+            "false_positives": result.false_positives,
+            "attempts": [
+                {"length": len(a.skeleton), "feasible": a.feasible, "seconds": a.seconds, "reason": a.reason}
+                for a in result.attempts
+            ],
+        }
 
 
 def main() -> None:
@@ -77,8 +81,8 @@ def main() -> None:
         if (t, s) not in done
     ]
     print(f"{len(done)} problems already done, {len(jobs)} to run")
-    with multiprocessing.get_context("spawn").Pool(args.workers) as pool, results_file.open("a") as sink:
-        for row in pool.imap_unordered(run_one, jobs):
+    with results_file.open("a") as sink:
+        for row in run_jobs(BenchWorker, (), jobs, args.workers):
             done[(row["task"], row["seed"])] = row
             sink.write(json.dumps(row) + "\n")
             sink.flush()

@@ -6,16 +6,14 @@ not refuted) bind when refinement gets a larger budget, and what the model score
 The validation problems are the checkpoint's own (its datasets, split by its training seed), so the scores
 are the ones its model card's metrics were computed from. A sample of `--count` budget 0s (seeded) is refined
 again with the label settings' samples and retries times `--scale` (the same seeded draws first, then
-more), one problem per worker process (spawned: the parent holds torch's threads). `--scale 1` reproduces
+more), one problem per worker (`pigi_sapien.jobs`, spawned: the parent holds torch's threads). `--scale 1` reproduces
 the dataset's labels (a check of the set-up).
 """
 
 import argparse
-import multiprocessing
 import random
 import time
 from collections import defaultdict
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -25,10 +23,18 @@ from pigi_sapien.config.task import TaskConfig
 from pigi_sapien.data.settings import LabelSettings
 from pigi_sapien.data.store import open_dataset
 from pigi_sapien.data.training_set import load_training_problems
+from pigi_sapien.jobs import run_jobs
 from pigi_sapien.learning.checkpoint import load_checkpoint
 from pigi_sapien.learning.train import predict, prior_threshold, split_problems
 
 Job = tuple[str, int, list[int], int, float]  # dataset path, seed, skeleton indices, scale, cap seconds
+
+
+class RefineWorker:
+    """A long-lived worker (`pigi_sapien.jobs`; spawned: the parent holds torch's threads)."""
+
+    def run(self, job: Job) -> list[tuple[int, int, str, float, bool]]:
+        return _refine(job)
 
 
 def _refine(job: Job) -> list[tuple[int, int, str, float, bool]]:
@@ -98,16 +104,15 @@ def main() -> None:
     ]
     rows = []
     agree = 0
-    with ProcessPoolExecutor(args.workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-        for job, results in zip(jobs, pool.map(_refine, jobs), strict=True):
-            p = problem_of[(job[0], job[1])]
-            for index, label, ended, seconds, same in results:
-                rows.append((label, score[(id(p), index)], ended, seconds))
-                agree += same
-                print(
-                    f"  {job[0]} seed {job[1]} skeleton {index}: {'bound' if label else ended}, "
-                    f"score {score[(id(p), index)]:.3f}, {seconds:.1f} s"
-                )
+    for job, results in zip(jobs, run_jobs(RefineWorker, (), jobs, args.workers, ordered=True), strict=True):
+        p = problem_of[(job[0], job[1])]
+        for index, label, ended, seconds, same in results:
+            rows.append((label, score[(id(p), index)], ended, seconds))
+            agree += same
+            print(
+                f"  {job[0]} seed {job[1]} skeleton {index}: {'bound' if label else ended}, "
+                f"score {score[(id(p), index)]:.3f}, {seconds:.1f} s"
+            )
     _summary(rows, args.scale, threshold)
     print(f"  ended as in the dataset: {agree} of {len(rows)}")
 

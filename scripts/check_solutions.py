@@ -8,13 +8,21 @@ Run: `.venv/bin/python scripts/check_solutions.py --problems 20` (about 10 minut
 
 import argparse
 import json
-import multiprocessing
 import subprocess
 import sys
 from pathlib import Path
 
+from pigi_sapien.jobs import run_jobs
+
 REPO = Path(__file__).resolve().parents[1]
 TASKS = ("one_fridge_table_pick", "two_fridge_pick", "one_fridge_table_in", "two_fridge_in")
+
+
+class CheckWorker:
+    """A long-lived worker (`pigi_sapien.jobs`); each problem is planned by its own `pigi plan` process."""
+
+    def run(self, job: tuple[str, int, str]) -> dict[str, object]:
+        return run_one(job)
 
 
 def run_one(job: tuple[str, int, str]) -> dict[str, object]:
@@ -47,8 +55,7 @@ def main() -> None:
     parser.add_argument("--tasks", nargs="*", default=list(TASKS))
     args = parser.parse_args()
     jobs = [(t, s, args.out) for t in args.tasks for s in range(args.problems)]
-    with multiprocessing.Pool(args.workers) as pool:
-        results = list(pool.imap_unordered(run_one, jobs))
+    results = list(run_jobs(CheckWorker, (), jobs, args.workers))
     (Path(args.out) / "results.json").write_text(json.dumps(results, indent=1) + "\n")
     print(f"{'task':22s} {'solved':>7s} {'contact':>8s} {'finger mm':>10s} {'handle mm':>10s} {'limits':>7s}")
     for task in args.tasks:

@@ -5,6 +5,7 @@ through `OutputFolder`: it replaces only a folder pigi wrote, whole, and leaves 
 fails, is interrupted (Ctrl-C) or is terminated (SIGTERM).
 """
 
+import argparse
 import logging
 import os
 import sys
@@ -27,9 +28,11 @@ from pigi_sapien.cli.commands import (
     cmd_skeletons,
 )
 from pigi_sapien.cli.dataset import cmd_dataset, cmd_generate
+from pigi_sapien.cli.eval import cmd_eval
 from pigi_sapien.cli.train import cmd_score, cmd_train
-from pigi_sapien.data.settings import BACKENDS, LABEL_MODES, LabelSettings
+from pigi_sapien.data.settings import LABEL_MODES, LabelSettings
 from pigi_sapien.errors import PigiError
+from pigi_sapien.jobs import BACKENDS
 from pigi_sapien.planning.registry import PLANNERS, THRESHOLD_RULES, PlannerDefaults
 from pigi_sapien.signals import signals_as_exceptions
 
@@ -148,6 +151,21 @@ def build_parser() -> OneLineParser:
     p.add_argument("--seed", type=seed, default=0)
     p.add_argument("-k", type=positive_int, default=defaults.k, help="skeletons to score")
     p.set_defaults(func=cmd_score)
+
+    p = sub.add_parser(
+        "eval", help="the planners side by side on the committed test sets (replay or live); `eval report DIR`"
+    )
+    p.add_argument("experiment", help="an experiment YAML, e.g. eval/tasks.yaml; or `report` and a folder")
+    p.add_argument("dir", nargs="?", help=argparse.SUPPRESS)
+    p.add_argument("--problems", type=positive_int, default=None, help="the first N problems of each test set")
+    p.add_argument("--timeout", type=positive_seconds, default=None, help="live: planning seconds per problem")
+    p.add_argument("--workers", type=worker_count, default=None, help="default: one per core (Ray: per CPU)")
+    p.add_argument("--backend", choices=BACKENDS, default="local")
+    p.add_argument("--address", default=None, help="for --backend ray: a running cluster (default: a local Ray)")
+    p.add_argument(
+        "--out", default=None, help="default: outputs/eval/NAME; an evaluation of the same experiment resumes"
+    )
+    p.set_defaults(func=cmd_eval)
 
     p = sub.add_parser("prepare", help="build Fetch's derived planning files (cached)")
     p.set_defaults(func=cmd_prepare)

@@ -2,10 +2,9 @@
 
 import json
 import logging
-import sys
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, cast
+from typing import Any, cast
 
 import imageio.v2 as imageio
 import numpy as np
@@ -17,15 +16,13 @@ from pigi_sapien.errors import PigiError
 from pigi_sapien.motion.context import Context
 from pigi_sapien.motion.refine import BoundPlan, Budget
 from pigi_sapien.motion.solution import TimedSegment, time_plan, to_json
+from pigi_sapien.planners import create_scorer
 from pigi_sapien.planning.registry import PLANNERS, PlannerDefaults
-from pigi_sapien.planning.scorers import BaselineScorer, OracleScorer, Scorer, ThresholdRule
+from pigi_sapien.planning.scorers import Scorer, ThresholdRule
 from pigi_sapien.planning.tamp import TampResult
 from pigi_sapien.world.builder import build_scene
 from pigi_sapien.world.replay import replay_frames
 from pigi_sapien.world.spec import SceneSpec
-
-if TYPE_CHECKING:
-    from pigi_sapien.learning.scorer import PigiScorer
 
 log = logging.getLogger(__name__)
 _DEFAULTS = PlannerDefaults()
@@ -45,33 +42,18 @@ class PlanOptions:
 
 
 def make_scorer(options: PlanOptions, task: str) -> Scorer:
-    """The scorer of `options.planner` (a name of `planning.registry.PLANNERS`) for problems of `task`; a
-    missing or bad --oracle or checkpoint fails here, before any scene is built."""
-    spec = PLANNERS.get(options.planner)
-    if spec is None:
+    """The scorer of `options.planner` (`planners.create_scorer`) for problems of `task`; a missing or bad
+    --oracle or checkpoint fails here, before any scene is built."""
+    if options.planner not in PLANNERS:
         raise PigiError(f"unknown planner {options.planner!r}; choose from {', '.join(PLANNERS)}")
-    if options.checkpoint is not None and not spec.learned:
+    if options.checkpoint is not None and not PLANNERS[options.planner].learned:
         raise PigiError(f"--checkpoint is for the learned planners, not {options.planner!r}")
-    if spec.learned:
-        from pigi_sapien.learning.scorer import PigiScorer, shipped_checkpoint
-
-        path = options.checkpoint or shipped_checkpoint(task)
-        scorer = PigiScorer.load(path, accept=_DEFAULTS.accept if spec.binary else None)
-        warn_task_mismatch(scorer, path, task)
-        return scorer
+    oracle = None
     if options.planner == "oracle":
         if options.oracle is None:
             raise PigiError("--planner oracle needs --oracle PLAN.json (a solved plan of this problem)")
-        return OracleScorer(frozenset({read_solution_skeleton(options.oracle)}))
-    return BaselineScorer()
-
-
-def warn_task_mismatch(scorer: "PigiScorer", path: Path, task: str) -> None:
-    from pigi_sapien.learning.scorer import task_mismatch
-
-    warning = task_mismatch(scorer.checkpoint, path, task)
-    if warning is not None:
-        print(f"pigi: warning: {warning}", file=sys.stderr)
+        oracle = {read_solution_skeleton(options.oracle)}
+    return create_scorer(options.planner, task, options.checkpoint, oracle)
 
 
 def read_solution_skeleton(path: Path) -> tuple[tuple[str, ...], ...]:

@@ -138,17 +138,17 @@ def cmd_score(args: argparse.Namespace) -> int:
     """`pigi score CHECKPOINT TASK --seed N`: a sampled problem's first k skeletons ranked by PIGINet."""
     import time
 
-    from pigi_sapien.cli.plan import warn_task_mismatch
     from pigi_sapien.config.task import load_task
     from pigi_sapien.data.images import SpecScene
     from pigi_sapien.domain.extract import problem_from_spec
     from pigi_sapien.learning.scorer import PigiScorer
+    from pigi_sapien.planners import create_scorer
     from pigi_sapien.planning.forbid_search import ForbidSearch
     from pigi_sapien.world.realise import realise
 
-    scorer = PigiScorer.load(Path(args.checkpoint))  # a bad checkpoint fails here, before the scene
     config = load_task(Path(args.task))
-    warn_task_mismatch(scorer, Path(args.checkpoint), config.task)
+    scorer = create_scorer("pigi", config.task, Path(args.checkpoint))  # a bad checkpoint fails before the scene
+    assert isinstance(scorer, PigiScorer)
     spec = realise(config, args.seed).spec
     problem = problem_from_spec(spec)
     skeletons = ForbidSearch(problem).next_batch(args.k)

@@ -1,17 +1,13 @@
 """Generate a dataset: label problems seed by seed on worker processes or a Ray cluster, and store each as
 it arrives, so a run killed at any moment resumes where it stopped with nothing lost or duplicated.
 
-Workers return records; only this process writes, so the order in which workers finish never reaches the
-files: the same seeds give the same bytes whatever the back-end and worker count (`run.json` aside).
+Workers (`jobs.run_jobs`, long-lived: models and robot load once per worker) return records; only this
+process writes, so the order in which workers finish never reaches the files: the same seeds give the
+same bytes whatever the back-end and worker count (`run.json` aside).
 """
 
-import ctypes
-import gc
 import hashlib
 import logging
-import os
-import signal
-import socket
 import subprocess
 import time
 from collections.abc import Iterator
@@ -25,12 +21,12 @@ from pigi_sapien.config.task import TaskConfig
 from pigi_sapien.data.integrity import ResumeState, resume_state
 from pigi_sapien.data.label import label_problem
 from pigi_sapien.data.record import ProblemRecord
-from pigi_sapien.data.settings import Backend, LabelSettings
+from pigi_sapien.data.settings import LabelSettings
 from pigi_sapien.data.stats import ProblemSummary, label_counts, timing
 from pigi_sapien.data.store import FORMAT, DatasetFolder, label_digest
 from pigi_sapien.errors import PigiError
+from pigi_sapien.jobs import Backend, connect_ray, cpu_count, run_jobs
 from pigi_sapien.paths import REPO_DIR
-from pigi_sapien.signals import signals_deferred
 from pigi_sapien.world.spec import SceneSpec
 
 log = logging.getLogger(__name__)
@@ -80,123 +76,12 @@ class _Labeller:
         self.settings = settings
         self.scenes = scenes or {}  # seed -> a recorded spec.json to label instead of sampling the seed's scene
 
-    def label(self, seed: int) -> Outcome:
+    def run(self, seed: int) -> Outcome:
         spec = SceneSpec.from_json(self.scenes[seed]) if seed in self.scenes else None
         try:
             return seed, label_problem(self.config, seed, self.settings, spec), ""
         except PigiError as exc:  # the seed has no valid scene: recorded, not retried
             return seed, None, str(exc)
-
-
-_worker: _Labeller | None = None
-
-
-def _init_local(config_data: dict[str, Any], settings: LabelSettings, scenes: dict[int, str] | None) -> None:
-    global _worker
-    _die_with_parent()
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
-    _worker = _Labeller(config_data, settings, scenes)
-
-
-def _label_local(seed: int) -> Outcome:
-    assert _worker is not None
-    return _worker.label(seed)
-
-
-def _die_with_parent() -> None:
-    """Linux: the kernel kills this worker when the parent dies (kill -9 included), so none keeps running."""
-    try:
-        libc = ctypes.CDLL(None, use_errno=True)
-        libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-    except (OSError, AttributeError):
-        pass
-
-
-def _local(
-    config: TaskConfig, settings: LabelSettings, seeds: list[int], workers: int, scenes: dict[int, str] | None
-) -> Iterator[Outcome]:
-    import multiprocessing
-
-    context = multiprocessing.get_context("spawn")
-    initargs = (config.model_dump(mode="json"), settings, scenes)
-    pool = context.Pool(workers, _init_local, initargs, maxtasksperchild=None)
-    results = pool.imap_unordered(_label_local, seeds)
-    try:
-        while True:  # not `yield from` / `for`: their iterator would stay referenced until after `finally`
-            try:
-                outcome = next(results)
-            except StopIteration:
-                return
-            yield outcome
-    except BaseException as exc:
-        # A Ctrl-C raised inside the pool's iterator holds its frame (in the traceback, and in the IndexError
-        # it interrupted, as __context__), and so the pool: drop both, so that the pool is freed below.
-        exc.__traceback__ = None
-        exc.__context__ = None
-        raise
-    finally:
-        # Stop the workers and free the pool's queues now, so that their semaphores are released before
-        # pigi exits (pigi leaves by os._exit on Ctrl-C; otherwise multiprocessing's resource tracker
-        # warns about leaked semaphores after pigi's last line).
-        with signals_deferred():  # a second Ctrl-C does not cut the pool's shutdown short
-            pool.terminate()
-            pool.join()
-            del results, pool
-            gc.collect()
-
-
-def _ray(
-    config: TaskConfig,
-    settings: LabelSettings,
-    seeds: list[int],
-    workers: int | None,
-    address: str | None,
-    scenes: dict[int, str] | None,
-) -> Iterator[Outcome]:
-    """One actor per worker (default: per CPU of the cluster), each with one CPU and warm caches."""
-    import ray
-    from ray.util import ActorPool
-
-    if not ray.is_initialized():
-        connect_ray(address, workers)
-    try:
-        available = int(ray.cluster_resources().get("CPU", 1))
-        count = min(workers or available, available)
-        actor = ray.remote(num_cpus=1)(_Labeller)
-        actors = [actor.remote(config.model_dump(mode="json"), settings, scenes) for _ in range(max(1, count))]
-        pool = ActorPool(actors)
-        yield from pool.map_unordered(lambda a, seed: a.label.remote(seed), seeds)
-    finally:
-        ray.shutdown()
-
-
-def connect_ray(address: str | None, workers: int | None) -> None:
-    """Start a local Ray (`workers` CPUs) or join the cluster at `address`; one line if that fails. The CLI
-    calls it before the output folder is made, so a wrong address leaves nothing behind."""
-    try:
-        import ray
-    except ImportError:
-        raise PigiError("--backend ray needs the ray package (pip install 'ray==2.60.1')") from None
-    if address and address != "auto":
-        _reachable(address)  # ray.init retries an unreachable address for minutes
-    try:
-        if address:
-            ray.init(address=address, logging_level=logging.WARNING)
-        else:
-            ray.init(num_cpus=workers or cpu_count(), include_dashboard=False, logging_level=logging.WARNING)
-    except (ConnectionError, RuntimeError, ValueError, OSError) as exc:
-        where = f"the Ray cluster at {address}" if address else "a local Ray"
-        raise PigiError(f"--backend ray: cannot start or reach {where}: {' '.join(str(exc).split())}") from None
-
-
-def _reachable(address: str) -> None:
-    host, _, port = address.rpartition(":")
-    if not host or not port.isdigit():
-        raise PigiError(f"--address {address}: expected HOST:PORT of a Ray head node (or 'auto')")
-    try:
-        socket.create_connection((host, int(port)), timeout=5).close()
-    except OSError as exc:
-        raise PigiError(f"--address {address}: no Ray head node answers there ({exc.strerror or exc})") from None
 
 
 @dataclass
@@ -234,11 +119,8 @@ def generate(
         log.warning("resuming: %d of %d problems already there", len(seeds) - len(todo), len(seeds))
     if state.adopted:
         log.warning("adopted %d whole problems the manifest did not list yet", len(state.adopted))
-    outcomes: Iterator[Outcome] = iter(())  # nothing to do: no workers started
-    if todo and backend == "local":
-        outcomes = _local(config, settings, todo, workers or cpu_count(), scenes)
-    elif todo:
-        outcomes = _ray(config, settings, todo, workers, address, scenes)
+    args = (config.model_dump(mode="json"), settings, scenes)
+    outcomes: Iterator[Outcome] = run_jobs(_Labeller, args, todo, workers, backend, address)
     bar = tqdm(total=len(todo), unit="problem", disable=not progress or not todo, dynamic_ncols=True)
     labelled = 0
     try:
@@ -286,5 +168,4 @@ def _write_manifest(
     )
 
 
-def cpu_count() -> int:
-    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+__all__ = ["GenerateReport", "code_version", "connect_ray", "cpu_count", "generate", "identity"]

@@ -9,8 +9,11 @@ import hashlib
 import json
 import os
 import shutil
-from dataclasses import dataclass
+import tempfile
+import weakref
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import ClassVar
 
 from pigi_sapien.paths import cache_dir
 
@@ -42,6 +45,35 @@ class SpecScene:
         return problem_images(self.spec_json).windows
 
 
+@dataclass
+class FreshScene:
+    """A scene seen for the first time (`planning.scorers.SceneView`): its crops rendered into a private
+    folder and encoded past the disk caches (`cached` False), so that an evaluation charges a learned
+    planner the render and encode a new scene costs, however often the same scene was seen before."""
+
+    spec_json: str
+    cached: ClassVar[bool] = False
+    _images: ProblemImages | None = field(default=None, repr=False)
+
+    @property
+    def key(self) -> str:
+        return images_folder(self.spec_json).name
+
+    def _loaded(self) -> ProblemImages:
+        if self._images is None:
+            folder = Path(tempfile.mkdtemp(prefix="pigi-scene-"))
+            weakref.finalize(self, shutil.rmtree, folder, True)
+            _render(self.spec_json, folder / "scene")
+            self._images = _read(folder / "scene")
+        return self._images
+
+    def crops(self) -> dict[str, Path]:
+        return self._loaded().crops
+
+    def windows(self) -> dict[str, tuple[float, float, float, float]]:
+        return self._loaded().windows
+
+
 def images_folder(spec_json: str) -> Path:
     key = hashlib.sha256(f"{RENDER_VERSION}\n{spec_json.strip()}".encode()).hexdigest()[:20]
     return cache_dir() / "scenes" / key
@@ -51,6 +83,10 @@ def problem_images(spec_json: str) -> ProblemImages:
     folder = images_folder(spec_json)
     if not (folder / "segments.json").is_file():
         _render(spec_json, folder)
+    return _read(folder)
+
+
+def _read(folder: Path) -> ProblemImages:
     from PIL import Image
 
     segments = json.loads((folder / "segments.json").read_text())

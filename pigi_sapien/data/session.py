@@ -15,7 +15,7 @@ from pigi_sapien.domain.problem import Problem
 from pigi_sapien.motion.context import Context
 from pigi_sapien.motion.refine import BoundPlan, Budget, refiner
 from pigi_sapien.planning.registry import PlannerDefaults
-from pigi_sapien.planning.scorers import SceneScorer, Scorer, ThresholdRule
+from pigi_sapien.planning.scorers import SceneScorer, SceneView, Scorer, ThresholdRule
 from pigi_sapien.planning.tamp import TampResult, batch_sorted_tamp
 from pigi_sapien.world.builder import build_scene
 from pigi_sapien.world.realise import Realised, realise
@@ -69,10 +69,11 @@ class ProblemSession:
         timeout: float = DEFAULTS.timeout,
         rule: ThresholdRule = DEFAULTS.rule,
         share_prefixes: bool = True,
+        scene: SceneView | None = None,
     ) -> TampResult[BoundPlan]:
         """BATCH-SORTED-TAMP on this problem with SAMPLE-PLAN as its refine step. A scorer that looks at the
-        scene (PIGI) is bound to this one's crops first."""
+        scene (PIGI) is bound to its crops first: `scene`, or this one's as the caches hold them."""
         if isinstance(scorer, SceneScorer):
-            scorer = scorer.with_scene(self.scene_view)
+            scorer = scorer.with_scene(scene if scene is not None else self.scene_view)
         refine = refiner(self.ctx, self.problem, budget or planner_budget(), share_prefixes)
         return batch_sorted_tamp(self.problem, scorer, refine, k=k, timeout=timeout, rule=rule)

@@ -11,8 +11,6 @@ if TYPE_CHECKING:  # the CLI reads these defaults before SAPIEN is imported
 
 LabelMode = Literal["refine", "solutions"]
 LABEL_MODES: tuple[LabelMode, ...] = ("refine", "solutions")
-Backend = Literal["local", "ray"]
-BACKENDS: tuple[Backend, ...] = ("local", "ray")
 _PLANNER = PlannerDefaults()
 
 # How certain a label is, from how its refinement ended (`RefineFailure.ended`; a test checks it names

@@ -300,7 +300,7 @@ def _is_dataset(path: Path) -> bool:
 
 def _same_identity(have: dict[str, Any], want: dict[str, Any], raw: str) -> None:
     """Refuse to resume into a dataset whose labels were made differently, naming the first difference."""
-    field = _first_difference(have, want, "")
+    field = first_difference(have, want, "")
     if field is not None:
         raise OutputError(
             f"--out {raw} holds a dataset made with other settings (field '{field}' differs); "
@@ -308,10 +308,10 @@ def _same_identity(have: dict[str, Any], want: dict[str, Any], raw: str) -> None
         )
 
 
-def _first_difference(a: Any, b: Any, path: str) -> str | None:
+def first_difference(a: Any, b: Any, path: str) -> str | None:
     if isinstance(a, dict) and isinstance(b, dict):
         for key in sorted(set(a) | set(b)):
-            found = _first_difference(a.get(key), b.get(key), f"{path}.{key}" if path else key)
+            found = first_difference(a.get(key), b.get(key), f"{path}.{key}" if path else key)
             if found is not None:
                 return found
         return None

@@ -28,11 +28,12 @@ def _view_seed(key: str, name: str) -> int:
     return int.from_bytes(hashlib.sha256(f"{key}/{name}".encode()).digest()[:4], "little")
 
 
-def crop_features(key: str, crops: Mapping[str, Path], count: int) -> dict[str, np.ndarray]:
-    """Object name -> (count, 1280) float32 features of its crop's views, computed once per scene."""
+def crop_features(key: str, crops: Mapping[str, Path], count: int, store: bool = True) -> dict[str, np.ndarray]:
+    """Object name -> (count, 1280) float32 features of its crop's views, computed once per scene (`store`
+    False: computed now, past the cache, as for a scene never seen)."""
     path = features_path(key, count)
     names = sorted(crops)
-    if path.is_file():
+    if store and path.is_file():
         with np.load(path) as stored:
             if list(stored["names"]) == names:
                 return {n: stored["features"][i].astype(np.float32) for i, n in enumerate(names)}
@@ -43,6 +44,8 @@ def crop_features(key: str, crops: Mapping[str, Path], count: int) -> dict[str, 
         crop = np.asarray(Image.open(crops[name]).convert("RGB"), np.uint8)
         images.extend(views(crop, count, _view_seed(key, name)))
     encoded = encode_images(images).reshape(len(names), count, -1)
+    if not store:  # the same float16 rounding as a stored entry, so scores do not depend on the cache
+        return {n: encoded[i].astype(np.float16).astype(np.float32) for i, n in enumerate(names)}
     path.parent.mkdir(parents=True, exist_ok=True)
     staging = path.with_name(f".{path.stem}.tmp-{os.getpid()}.npz")
     np.savez(staging, names=np.array(names), features=encoded.astype(np.float16))

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from pigi_sapien.config.registry import base_task
 from pigi_sapien.domain.problem import Problem
 from pigi_sapien.domain.terms import Skeleton
 from pigi_sapien.errors import PigiError
@@ -23,7 +24,6 @@ from pigi_sapien.learning.train import predict
 from pigi_sapien.paths import CHECKPOINTS_DIR
 from pigi_sapien.planning.scorers import SceneView, Scorer
 
-SPLIT_SUFFIXES = ("_real", "_heldout", "_stapler")
 ALL_TASKS = "all"
 
 
@@ -45,13 +45,6 @@ def shipped_checkpoint(task: str) -> Path:
         if path.is_file():
             return path
     raise PigiError(f"no shipped PIGINet checkpoint for task {task!r} under {CHECKPOINTS_DIR}; give --checkpoint")
-
-
-def base_task(task: str) -> str:
-    """The task a split belongs to: `two_fridge_in_real` -> `two_fridge_in`."""
-    for suffix in SPLIT_SUFFIXES:
-        task = task.removesuffix(suffix)
-    return task
 
 
 def task_mismatch(checkpoint: Checkpoint, path: Path, task: str) -> str | None:
@@ -95,7 +88,8 @@ class PigiScorer:
             if self.checkpoint.settings.objects != "name":
                 if self.scene is None:
                     raise PigiError("PIGINet looks at the scene's crops: bind the scorer to a scene first")
-                features = crop_features(self.scene.key, self.scene.crops(), 1)
+                store = bool(getattr(self.scene, "cached", True))  # `data.images.FreshScene`: past the caches
+                features = crop_features(self.scene.key, self.scene.crops(), 1, store)
                 windows = dict(self.scene.windows())
             self._inputs[problem.name] = ProblemInputs(problem, features, windows)
         return self._inputs[problem.name]

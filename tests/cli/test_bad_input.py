@@ -73,6 +73,18 @@ def _write_inputs(d: Path) -> None:
     (root / "catalog.json").write_text(json.dumps({"models": [1, 2]}))
     (d / "bad_catalog.yaml").write_text(f"task: t\ngoal: {{kind: holding}}\nassets: {{root: '{root}'}}\n")
     (d / "cache_file").write_text("not a folder\n")
+    good = "name: e\nmode: replay\nsets: [one_fridge_table_pick]\n"
+    (d / "eval_good.yaml").write_text(good + "planners: [baseline]\n")
+    (d / "eval_unknown_planner.yaml").write_text(good + "planners: [baseline, pigi9]\n")
+    (d / "eval_unknown_set.yaml").write_text("name: e\nmode: live\nsets: [kitchen9]\nplanners: [baseline]\n")
+    (d / "eval_no_mode.yaml").write_text("name: e\nsets: [one_fridge_table_pick]\nplanners: [baseline]\n")
+    (d / "eval_bad_problems.yaml").write_text(good + "planners: [baseline]\nproblems: -3\n")
+    (d / "eval_live_cheapest.yaml").write_text(
+        "name: e\nmode: live\nsets: [one_fridge_table_pick]\nplanners: [baseline, cheapest]\n"
+    )
+    (d / "eval_missing_model.yaml").write_text(
+        good + "planners: [{name: mine, planner: pigi, checkpoint: /nonexistent/piginet.pt}]\n"
+    )
     (d / "mini_on_floor.yaml").write_text(
         "task: t\ngoal: {kind: holding}\nscene: {tables: 2, fridge_tables: [], floor_fridges: 1}\n"
     )
@@ -179,6 +191,20 @@ CASES = [
     ("check-empty-root", ["assets", "check", ""], 2, "ROOT is empty"),
     ("check-unknown-model", ["assets", "check", str(REPO / "partnet_assets"), "Fridge/nope"], 2, "unknown model id"),
     ("check-without-root", ["assets", "check"], 2, "usage"),
+    # pigi eval: a bad experiment file or output folder is one line, before any worker starts.
+    ("eval-unknown-planner", ["eval", "inputs/eval_unknown_planner.yaml", "--out", "o"], 2, "field 'planners'"),
+    ("eval-unknown-set", ["eval", "inputs/eval_unknown_set.yaml", "--out", "o"], 2, "unknown task set 'kitchen9'"),
+    ("eval-no-mode", ["eval", "inputs/eval_no_mode.yaml", "--out", "o"], 2, "field 'mode'"),
+    ("eval-negative-problems", ["eval", "inputs/eval_bad_problems.yaml", "--out", "o"], 2, "field 'problems'"),
+    ("eval-live-replay-only", ["eval", "inputs/eval_live_cheapest.yaml", "--out", "o"], 2, "replay only"),
+    ("eval-missing-model", ["eval", "inputs/eval_missing_model.yaml", "--out", "o"], 2, "no checkpoint"),
+    ("eval-missing-file", ["eval", "inputs/none.yaml", "--out", "o"], 2, "not found"),
+    ("eval-into-user-folder", ["eval", "inputs/eval_good.yaml", "--out", "thesis"], 2, "pigi did not write"),
+    ("eval-into-render-output", ["eval", "inputs/eval_good.yaml", "--out", "earlier_run"], 2, "notes.md"),
+    ("eval-problems-zero", ["eval", "inputs/eval_good.yaml", "--problems", "0", "--out", "o"], 2, "at least 1"),
+    ("eval-report-user-folder", ["eval", "report", "thesis"], 2, "not a pigi eval output folder"),
+    ("eval-report-without-folder", ["eval", "report"], 2, "give the evaluation folder"),
+    ("eval-extra-argument", ["eval", "inputs/eval_good.yaml", "o"], 2, "unexpected argument"),
     ("missing-arguments", ["render"], 2, "usage"),
     ("unknown-command", ["fly"], 2, "invalid choice"),
 ]

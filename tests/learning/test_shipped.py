@@ -6,11 +6,12 @@ from pathlib import Path
 
 import pytest
 
+from pigi_sapien.config.registry import BASE_TASKS
 from pigi_sapien.learning.checkpoint import load_checkpoint
-from pigi_sapien.learning.scorer import ALL_TASKS, SPLIT_SUFFIXES, shipped_checkpoint
+from pigi_sapien.learning.scorer import ALL_TASKS, shipped_checkpoint
 from pigi_sapien.paths import CHECKPOINTS_DIR, REPO_DIR
 
-TASKS = sorted(path.stem for path in (REPO_DIR / "tasks").glob("*.yaml") if not path.stem.endswith(SPLIT_SUFFIXES))
+TASKS = sorted(BASE_TASKS)
 MAX_BYTES = 10 * 1024 * 1024  # issue 12: at most 10 MB a model
 
 

@@ -1,0 +1,102 @@
+"""Replay mode's worker: one test problem, every planner of the experiment, from the recorded labels and
+effort (`eval.replay`). The learned planners score the recorded batch with their model as they would in
+planning (the scene's crops rendered and encoded once, then cached); the probabilities are kept too, for
+the classification metrics of the ablations."""
+
+import time
+from pathlib import Path
+from typing import Any
+
+from pigi_sapien.config.registry import TASK_SETS
+from pigi_sapien.data.record import ProblemRecord
+from pigi_sapien.data.store import DatasetFolder, open_dataset
+from pigi_sapien.domain.problem import Problem
+from pigi_sapien.eval.replay import (
+    ProblemEffort,
+    accept_scores,
+    baseline_scores,
+    cheapest_feasible_scores,
+    first_feasible_scores,
+    replay_scores,
+)
+from pigi_sapien.eval.rows import Row, replay_row
+from pigi_sapien.eval.spec import Experiment, Variant, checkpoint_path
+from pigi_sapien.planning.registry import PlannerDefaults
+
+Job = tuple[str, int]  # (task set, seed)
+Done = tuple[str, int, list[Row], dict[str, Any]]
+
+
+class ReplayWorker:
+    def __init__(self, experiment: dict[str, Any]) -> None:
+        self.experiment = Experiment.model_validate(experiment)
+        self._folders: dict[str, DatasetFolder] = {}
+
+    def folder(self, set_name: str) -> DatasetFolder:
+        if set_name not in self._folders:
+            self._folders[set_name] = open_dataset(TASK_SETS[set_name].test_set)
+        return self._folders[set_name]
+
+    def run(self, job: Job) -> Done:
+        set_name, seed = job
+        record = self.folder(set_name).read(seed)
+        effort = ProblemEffort.of(record)
+        probabilities: dict[str, list[float]] = {}
+        score_seconds: dict[str, float] = {}
+        rows = []
+        for variant in self.experiment.planners:
+            scores = self._scores(variant, record, effort, probabilities, score_seconds)
+            outcome = replay_scores(effort, scores, self.experiment.rule)
+            choice = outcome.choice
+            refined = set(_refined(scores, self.experiment.rule, choice))
+            skipped = 0 if choice is None else sum(1 for i in range(choice) if i not in refined)
+            rows.append(replay_row(variant.name, set_name, seed, outcome, effort.solvable, skipped))
+        extra = {
+            "labels": [label.label for label in record.labels],
+            "certain": [label.certainty in ("bound", "refuted") for label in record.labels],
+            "probabilities": probabilities,
+            "score_seconds": score_seconds,
+        }
+        return set_name, seed, rows, extra
+
+    def _scores(
+        self,
+        variant: Variant,
+        record: ProblemRecord,
+        effort: ProblemEffort,
+        probabilities: dict[str, list[float]],
+        score_seconds: dict[str, float],
+    ) -> list[float]:
+        if variant.planner == "baseline":
+            return baseline_scores(effort)
+        if variant.planner == "oracle":
+            return first_feasible_scores(effort)
+        if variant.planner == "cheapest":
+            return cheapest_feasible_scores(effort)
+        path = checkpoint_path(variant, record.task)
+        assert path is not None
+        key = str(path)
+        if key not in probabilities:
+            start = time.perf_counter()
+            probabilities[key] = _probabilities(path, record)
+            score_seconds[key] = time.perf_counter() - start
+        p = probabilities[key]
+        return accept_scores(p, PlannerDefaults().accept) if variant.planner == "pigi01" else p
+
+
+def _probabilities(path: Path, record: ProblemRecord) -> list[float]:
+    from pigi_sapien.data.images import SpecScene
+    from pigi_sapien.learning.scorer import PigiScorer
+
+    scorer = PigiScorer.load(path).with_scene(SpecScene(record.spec_json))
+    assert isinstance(scorer, PigiScorer)
+    problem = Problem.from_json(record.problem_json)
+    return [float(x) for x in scorer.probabilities(problem, [label.skeleton for label in record.labels])]
+
+
+def _refined(scores: list[float], rule: Any, choice: int | None) -> list[int]:
+    """The indices an ordering refines, up to and including its choice."""
+    from pigi_sapien.planning.scorers import select
+
+    order = select(scores, rule)
+    return order if choice is None else order[: order.index(choice) + 1]
