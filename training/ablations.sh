@@ -1,13 +1,19 @@
 #!/usr/bin/env bash
 # The paper's ablations (its Figure 5; issue 30): PIGINet trained on two_fridge_in/train with one input
 # taken away at a time. Each writes checkpoints/ablations/NAME/piginet.pt with its model card; `pigi eval
-# eval/ablations.yaml` scores them on the test sets. About 50 minutes on the 2-core CPU; each line can be
-# run again on its own (a finished model is retrained and replaced: training is deterministic).
+# eval/ablations.yaml` scores them on the test sets. About 50 minutes on the 2-core CPU. A model whose
+# checkpoint and card are there is kept (FORCE=1 retrains it; training is deterministic), so the script can
+# be stopped and started again.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PIGI=${PIGI:-.venv/bin/pigi}
 DATASET=${DATASET:-datasets/two_fridge_in/train}
-run() { "$PIGI" train training/piginet.yaml --set "datasets=[$DATASET]" --set "out=checkpoints/ablations/$1/piginet.pt" "${@:2}"; }
+run() {
+  if [ -z "${FORCE:-}" ] && [ -f "checkpoints/ablations/$1/piginet.pt" ] && [ -f "checkpoints/ablations/$1/piginet.md" ]; then
+    echo "checkpoints/ablations/$1: trained already (FORCE=1 retrains)"; return
+  fi
+  "$PIGI" train training/piginet.yaml --set "datasets=[$DATASET]" --set "out=checkpoints/ablations/$1/piginet.pt" "${@:2}"
+}
 
 run no_images  --set model.objects=name                         # objects by their names only, no crops
 run no_values  --set model.values=none                          # no continuous values (poses, angles)

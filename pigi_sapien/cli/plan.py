@@ -4,11 +4,6 @@ import json
 import logging
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, cast
-
-import imageio.v2 as imageio
-import numpy as np
-import sapien
 
 from pigi_sapien.config.task import TaskConfig
 from pigi_sapien.data.session import ProblemSession
@@ -16,13 +11,11 @@ from pigi_sapien.errors import PigiError
 from pigi_sapien.motion.context import Context
 from pigi_sapien.motion.refine import BoundPlan, Budget
 from pigi_sapien.motion.solution import TimedSegment, time_plan, to_json
+from pigi_sapien.motion.solution_gif import solution_gif
 from pigi_sapien.planners import create_scorer
 from pigi_sapien.planning.registry import PLANNERS, PlannerDefaults
 from pigi_sapien.planning.scorers import Scorer, ThresholdRule
 from pigi_sapien.planning.tamp import TampResult
-from pigi_sapien.world.builder import build_scene
-from pigi_sapien.world.replay import replay_frames
-from pigi_sapien.world.spec import SceneSpec
 
 log = logging.getLogger(__name__)
 _DEFAULTS = PlannerDefaults()
@@ -161,16 +154,4 @@ def _write(
 
 
 def _gif(path: Path, spec_json: str, plan: BoundPlan, timed: list[TimedSegment], ctx: Context) -> None:
-    fresh = build_scene(SceneSpec.from_json(spec_json))
-    grasps = {}
-    for action in plan.actions:
-        if action.name == "pick":
-            g = plan.values[action.values[2]]
-            grasps[action.objects[0]] = sapien.Pose(g[:3], g[3:7])
-    segments = cast(list[dict[str, object]], to_json(timed, ctx.world.joint_names)["segments"])
-    frames: list[Any] = list(
-        replay_frames(
-            fresh, segments, ctx.world.joint_names, grasps, lambda q: ctx.world.end_effector_pose(np.asarray(q))
-        )
-    )
-    imageio.mimsave(path, frames, duration=1 / 8, loop=0)
+    path.write_bytes(solution_gif(spec_json, plan, timed, ctx))

@@ -3,6 +3,7 @@
     OUT/.pigi-output.json          marker: pigi eval wrote this folder
     OUT/experiment.json            what the results depend on (checked when a run resumes)
     OUT/problems/SET/SEED.json     one problem's rows, every planner (written atomically)
+    OUT/gifs/SET-SEED-PLANNER.gif  a few solutions (live)
     OUT/results.csv|json, figures/, report.html   rebuilt from problems/ (`pigi eval report OUT`)
 
 A path that is not a new folder, nor an evaluation of the same experiment, is refused before any work;
@@ -30,6 +31,7 @@ from pigi_sapien.storage.guard import read_marker
 COMMAND = "eval"
 IDENTITY_FILE = "experiment.json"
 LOCK = ".eval.lock"
+GIFS = "gifs"  # solution GIFs of live runs
 
 
 @dataclass
@@ -147,6 +149,7 @@ def create_or_resume(raw: str | Path, identity: dict[str, Any]) -> Iterator[Eval
         if existing is None and not folder.done():
             with signals_deferred():  # this run wrote no result: take away what it wrote, and no more
                 shutil.rmtree(folder.problems, ignore_errors=True)
+                shutil.rmtree(target / GIFS, ignore_errors=True)
                 for name in (MARKER, IDENTITY_FILE, LOCK):
                     with contextlib.suppress(OSError):
                         (target / name).unlink()

@@ -12,7 +12,7 @@ Refinement "ours" is today's SAMPLE-PLAN (conflict-directed backjumping, shared 
 "plain" turns both off: every skeleton refined from scratch with chronological backtracking.
 """
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from pigi_sapien.config.registry import TASK_SETS
 from pigi_sapien.config.task import TaskConfig, load_task
@@ -23,12 +23,18 @@ from pigi_sapien.motion.refine import BoundPlan
 from pigi_sapien.planning.scorers import Scorer
 from pigi_sapien.planning.tamp import TampResult
 
+if TYPE_CHECKING:
+    from pigi_sapien.data.session import ProblemSession
+
 Job = tuple[str, int]
 Done = tuple[str, int, list[Row], dict[str, Any]]
 
 
 class LiveWorker:
-    def __init__(self, experiment: dict[str, Any]) -> None:
+    def __init__(self, experiment: dict[str, Any], threads: int = 1) -> None:
+        import torch
+
+        torch.set_num_threads(threads)
         self.experiment = Experiment.model_validate(experiment)
         self._folders: dict[str, DatasetFolder] = {}
         self._configs: dict[str, TaskConfig] = {}
@@ -71,6 +77,7 @@ class LiveWorker:
         turn = seed % len(runs)
         rows: dict[int, Row] = {}
         attempts: dict[str, list[dict[str, Any]]] = {}
+        gifs: dict[str, bytes] = {}
         for index in [*range(turn, len(runs)), *range(turn)]:
             variant, refinement = runs[index]
             solvable = first_feasible is not None
@@ -78,13 +85,25 @@ class LiveWorker:
                 rows[index] = _no_oracle(set_name, seed, variant, refinement)
                 continue
             oracle = {first_feasible.tuples} if first_feasible is not None else None
-            result = self._plan(set_name, seed, spec, variant, refinement, oracle)
+            result, session = self._plan(set_name, seed, spec, variant, refinement, oracle)
             rows[index] = live_row(set_name, seed, variant.name, refinement, result, solvable)
+            if result.plan is not None and self._wants_gif(set_name, seed, variant, refinement):
+                from pigi_sapien.motion.solution import time_plan
+                from pigi_sapien.motion.solution_gif import solution_gif
+
+                timed = time_plan(result.plan, session.ctx)
+                name = f"{set_name}-{seed}-{variant.name}.gif"  # small: 2 frames a second, a third of the size
+                gifs[name] = solution_gif(record.spec_json, result.plan, timed, session.ctx, fps=2, shrink=3)
             attempts[f"{variant.name}/{refinement}"] = [
                 {"rank": a.rank, "length": len(a.skeleton), "feasible": a.feasible, "seconds": a.seconds}
                 for a in result.attempts
             ]
-        return set_name, seed, [rows[i] for i in range(len(runs))], {"attempts": attempts}
+        return set_name, seed, [rows[i] for i in range(len(runs))], {"attempts": attempts, "gifs": gifs}
+
+    def _wants_gif(self, set_name: str, seed: int, variant: Variant, refinement: Refinement) -> bool:
+        e = self.experiment
+        first = refinement == e.refinement[0] and variant.name == e.gif_planner
+        return first and seed in self.folder(set_name).seeds()[: e.gifs]
 
     def _plan(
         self,
@@ -94,7 +113,7 @@ class LiveWorker:
         variant: Variant,
         refinement: Refinement,
         oracle: set[tuple[tuple[str, ...], ...]] | None,
-    ) -> TampResult[BoundPlan]:
+    ) -> "tuple[TampResult[BoundPlan], ProblemSession]":
         from pigi_sapien.data.images import FreshScene
         from pigi_sapien.data.session import ProblemSession, planner_budget
         from pigi_sapien.planners import create_scorer
@@ -107,9 +126,10 @@ class LiveWorker:
         plain = refinement == "plain"
         budget = planner_budget(PlannerDefaults(), backjump=not plain)
         e = self.experiment
-        return session.plan(
+        result = session.plan(
             scorer, budget, e.k, e.timeout, e.rule, share_prefixes=not plain, scene=FreshScene(spec.to_json())
         )
+        return result, session
 
 
 def live_row(

@@ -28,7 +28,10 @@ Done = tuple[str, int, list[Row], dict[str, Any]]
 
 
 class ReplayWorker:
-    def __init__(self, experiment: dict[str, Any]) -> None:
+    def __init__(self, experiment: dict[str, Any], threads: int = 1) -> None:
+        import torch
+
+        torch.set_num_threads(threads)
         self.experiment = Experiment.model_validate(experiment)
         self._folders: dict[str, DatasetFolder] = {}
 

@@ -1,9 +1,9 @@
-"""Results, figures and one offline HTML report, rebuilt from an evaluation folder's problem files
+"""Results, figures and one offline HTML report (it shows the figures and GIFs beside it by relative path:
+keep the folder together), rebuilt from an evaluation folder's problem files
 (`pigi eval report DIR` reruns only this). Figures in the paper's style: runtime per test set and planner
 with solved counts and spread (its Figures 3 and 4), false positives per problem, and the learned models'
 classification (its Figure 5)."""
 
-import base64
 import csv
 import html
 import io
@@ -11,7 +11,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from pigi_sapien.eval.folder import EvalFolder, write_atomic
+from pigi_sapien.eval.folder import GIFS, EvalFolder, write_atomic
 from pigi_sapien.eval.rows import COLUMNS
 from pigi_sapien.eval.summary import ALL, Cell, Classification, cells, classification
 
@@ -199,8 +199,15 @@ def _html(
         )
     for name in ("runtime", "false_positives", "classification"):
         if name in pictures:
-            data = base64.b64encode(pictures[name].read_bytes()).decode()
-            parts.append(f"<h2>{name.replace('_', ' ')}</h2><img src='data:image/png;base64,{data}'>")
+            source = pictures[name].relative_to(folder.root).as_posix()
+            parts.append(f"<h2>{name.replace('_', ' ')}</h2><img src='{esc(source)}'>")
+    gifs = sorted((folder.root / GIFS).glob("*.gif")) if (folder.root / GIFS).is_dir() else []
+    if gifs:
+        parts.append("<h2>Solutions</h2>")
+        for gif in gifs:
+            source = gif.relative_to(folder.root).as_posix()
+            parts.append(f"<figure style='display:inline-block'><img src='{esc(source)}' width='256'>"
+                         f"<figcaption>{esc(gif.stem)}</figcaption></figure>")  # fmt: skip
     parts.append("<h2>Per test set and planner</h2><table><tr>")
     head = ["test set", "planner", "refinement", "solved", "mean s", "median s", "/ Baseline", "refined",
             "false positives", "FP s", "plan length", "length / Baseline"]  # fmt: skip

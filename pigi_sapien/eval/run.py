@@ -17,9 +17,9 @@ from tqdm import tqdm
 from pigi_sapien.config.registry import TASK_SETS
 from pigi_sapien.data.generate import code_version
 from pigi_sapien.data.store import open_dataset
-from pigi_sapien.eval.folder import EvalFolder
+from pigi_sapien.eval.folder import GIFS, EvalFolder, write_atomic
 from pigi_sapien.eval.spec import Experiment
-from pigi_sapien.jobs import Backend, run_jobs
+from pigi_sapien.jobs import Backend, cpu_count, run_jobs
 
 log = logging.getLogger(__name__)
 FORMAT = 1
@@ -71,11 +71,18 @@ def run_experiment(
         from pigi_sapien.eval.replay_worker import ReplayWorker as Worker  # type: ignore[assignment]
     code = code_version()
     machine = machine_description()
-    outcomes = run_jobs(Worker, (experiment.model_dump(mode="json"),), todo, workers, backend, address)
+    # Each worker's share of the cores for torch: workers that each take every core slow one another down
+    # (a model scoring on 2 threads beside another process on 2 cores ran several times slower).
+    count = workers or cpu_count()
+    threads = max(1, cpu_count() // count) if backend == "local" else 1
+    outcomes = run_jobs(Worker, (experiment.model_dump(mode="json"), threads), todo, workers, backend, address)
     bar = tqdm(total=len(todo), unit="problem", disable=not progress or not todo, dynamic_ncols=True)
     evaluated = 0
     try:
         for set_name, seed, rows, extra in outcomes:
+            for name, data in extra.pop("gifs", {}).items():
+                (folder.root / GIFS).mkdir(exist_ok=True)
+                write_atomic(folder.root / GIFS / name, data)
             folder.write(set_name, seed, rows, {"code": code, "machine": machine, **extra})
             evaluated += 1
             bar.update(1)

@@ -75,6 +75,8 @@ class Experiment(BaseModel):
     timeout: float = Field(default=_DEFAULTS.timeout, gt=0, le=1e6)  # live: planning seconds per problem
     k: int = Field(default=_DEFAULTS.k, ge=1, le=10_000)
     rule: ThresholdRule = _DEFAULTS.rule
+    # live: solution GIFs of the first N problems of each set, by the first learned planner (else the first)
+    gifs: int = Field(default=1, ge=0, le=100)
 
     @field_validator("sets", mode="before")
     @classmethod
@@ -125,6 +127,10 @@ class Experiment(BaseModel):
         if timeout is not None:
             update["timeout"] = timeout
         return self.model_validate({**self.model_dump(), **update})
+
+    @property
+    def gif_planner(self) -> str:
+        return next((p.name for p in self.planners if p.learned), self.planners[0].name)
 
     @property
     def runs(self) -> list[tuple[Variant, Refinement]]:
