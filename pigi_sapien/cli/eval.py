@@ -21,7 +21,7 @@ def cmd_eval(args: argparse.Namespace) -> int:
     if args.dir is not None:
         raise PigiError(f"unexpected argument {args.dir!r} (an output folder is given with --out)")
     from pigi_sapien.eval.folder import check_eval_target, create_or_resume
-    from pigi_sapien.eval.report import markdown_table, write_report
+    from pigi_sapien.eval.report import markdown_table, ordered_problems, write_report
     from pigi_sapien.eval.run import identity, run_experiment
     from pigi_sapien.eval.spec import load_experiment
     from pigi_sapien.eval.summary import cells
@@ -38,10 +38,9 @@ def cmd_eval(args: argparse.Namespace) -> int:
         connect_ray(args.address, args.workers)
     command = " ".join(shlex.quote(a) for a in ["pigi", "eval", *sys.argv[2:]]) if sys.argv[1:2] == ["eval"] else ""
     with create_or_resume(out, want) as folder:
-        result = run_experiment(experiment, folder, args.workers, args.backend, args.address)
-        paths = write_report(folder, [command] if command else [])
-    done = folder.done()
-    print(markdown_table(cells([r for rows in done.values() for r in rows])))
+        result = run_experiment(experiment, folder, args.workers, args.backend, args.address, command=command)
+        paths = write_report(folder)
+    print(markdown_table(cells([r for _, rows in ordered_problems(folder) for r in rows])))
     print(
         f"{folder.root}: {result.total} problems ({result.evaluated} evaluated now, {result.seconds / 60:.1f} min); "
         f"report {paths['html']}"
@@ -68,14 +67,13 @@ def _check_inputs(experiment: "Experiment") -> None:
 
 def _report(args: argparse.Namespace) -> int:
     from pigi_sapien.eval.folder import open_results
-    from pigi_sapien.eval.report import markdown_table, write_report
+    from pigi_sapien.eval.report import markdown_table, ordered_problems, write_report
     from pigi_sapien.eval.summary import cells
 
     if args.dir is None:
         raise PigiError("pigi eval report DIR: give the evaluation folder")
     folder = open_results(args.dir)
-    paths = write_report(folder, [f"pigi eval report {shlex.quote(args.dir)}"])
-    done = folder.done()
-    print(markdown_table(cells([r for rows in done.values() for r in rows])))
+    paths = write_report(folder)
+    print(markdown_table(cells([r for _, rows in ordered_problems(folder) for r in rows])))
     print(f"wrote {paths['csv']}, {paths['json']}, {paths['html']}")
     return 0

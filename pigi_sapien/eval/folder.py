@@ -3,6 +3,7 @@
     OUT/.pigi-output.json          marker: pigi eval wrote this folder
     OUT/experiment.json            what the results depend on (checked when a run resumes)
     OUT/problems/SET/SEED.json     one problem's rows, every planner (written atomically)
+    OUT/runs.json                  the runs that wrote them (command, code, machine, minutes)
     OUT/gifs/SET-SEED-PLANNER.gif  a few solutions (live)
     OUT/results.csv|json, figures/, report.html   rebuilt from problems/ (`pigi eval report OUT`)
 
@@ -32,6 +33,7 @@ COMMAND = "eval"
 IDENTITY_FILE = "experiment.json"
 LOCK = ".eval.lock"
 GIFS = "gifs"  # solution GIFs of live runs
+RUNS_FILE = "runs.json"  # every run that wrote into the folder: its command, code, machine, minutes
 
 
 @dataclass
@@ -66,6 +68,16 @@ class EvalFolder:
         path = self.path(set_name, seed)
         path.parent.mkdir(parents=True, exist_ok=True)
         write_atomic(path, dump_json({"set": set_name, "seed": seed, **extra, "rows": [r.to_json() for r in rows]}))
+
+    def runs(self) -> list[dict[str, Any]]:
+        try:
+            data = json.loads((self.root / RUNS_FILE).read_text())
+        except (OSError, ValueError):
+            return []
+        return data if isinstance(data, list) else []
+
+    def add_run(self, run: dict[str, Any]) -> None:
+        write_atomic(self.root / RUNS_FILE, dump_json([*self.runs(), run]))
 
     def read_extra(self, set_name: str, seed: int) -> dict[str, Any]:
         data: dict[str, Any] = json.loads(self.path(set_name, seed).read_text())
@@ -150,7 +162,7 @@ def create_or_resume(raw: str | Path, identity: dict[str, Any]) -> Iterator[Eval
             with signals_deferred():  # this run wrote no result: take away what it wrote, and no more
                 shutil.rmtree(folder.problems, ignore_errors=True)
                 shutil.rmtree(target / GIFS, ignore_errors=True)
-                for name in (MARKER, IDENTITY_FILE, LOCK):
+                for name in (MARKER, IDENTITY_FILE, LOCK, RUNS_FILE):
                     with contextlib.suppress(OSError):
                         (target / name).unlink()
                 for path in folder._made:

@@ -20,7 +20,7 @@ from pigi_sapien.eval.replay import (
     replay_scores,
 )
 from pigi_sapien.eval.rows import Row, replay_row
-from pigi_sapien.eval.spec import Experiment, Variant, checkpoint_path
+from pigi_sapien.eval.spec import Experiment, Variant, checkpoint_path, repo_relative
 from pigi_sapien.planning.registry import PlannerDefaults
 
 Job = tuple[str, int]  # (task set, seed)
@@ -78,7 +78,7 @@ class ReplayWorker:
             return cheapest_feasible_scores(effort)
         path = checkpoint_path(variant, record.task)
         assert path is not None
-        key = str(path)
+        key = repo_relative(path)  # results name a shipped model as the repository does, on any machine
         if key not in probabilities:
             start = time.perf_counter()
             probabilities[key] = _probabilities(path, record)

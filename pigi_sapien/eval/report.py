@@ -12,18 +12,29 @@ from pathlib import Path
 from typing import Any
 
 from pigi_sapien.eval.folder import GIFS, EvalFolder, write_atomic
-from pigi_sapien.eval.rows import COLUMNS
+from pigi_sapien.eval.rows import COLUMNS, Row
 from pigi_sapien.eval.summary import ALL, Cell, Classification, cells, classification
 
 
-def write_report(folder: EvalFolder, commands: list[str]) -> dict[str, Path]:
+def ordered_problems(folder: EvalFolder) -> list[tuple[tuple[str, int], list[Row]]]:
+    """Every evaluated problem with its rows, in the experiment's order of test sets, then by seed."""
     done = folder.done()
     sets = list(folder.identity.get("experiment", {}).get("sets", []))
-    keys = sorted(done, key=lambda k: (sets.index(k[0]) if k[0] in sets else len(sets), k))  # the experiment's order
-    rows = [r for key in keys for r in done[key]]
-    extras = [folder.read_extra(*key) for key in keys]
+    keys = sorted(done, key=lambda k: (sets.index(k[0]) if k[0] in sets else len(sets), k))
+    return [(key, done[key]) for key in keys]
+
+
+def write_report(folder: EvalFolder) -> dict[str, Path]:
+    problems = ordered_problems(folder)
+    rows = [r for _, rs in problems for r in rs]
+    extras = [folder.read_extra(*key) for key, _ in problems]
     table = cells(rows)
     metrics = classification(extras)
+    commands = [
+        f"{r.get('command') or '(command not recorded)'}   # {r.get('evaluated')} problems in {r.get('minutes')} min, "
+        f"{r.get('workers') or 'default'} workers, code {r.get('code')}"
+        for r in folder.runs()
+    ]
     codes = sorted({str(e.get("code", "")) for e in extras})
     machines = sorted({str(e.get("machine", "")) for e in extras})
     out = {"csv": folder.root / "results.csv", "json": folder.root / "results.json"}
@@ -119,16 +130,16 @@ def _runtime_figure(table: list[Cell], path: Path) -> Path:
     sets, width, series = _series(table)
     fig, axis = _axes(sets, len(series), 4)
     for name, xs, group in series:
-        means = [c.mean_seconds for c in group]
-        low = [max(0.0, c.mean_seconds - c.q25_seconds) for c in group]
-        high = [max(0.0, c.q75_seconds - c.mean_seconds) for c in group]
-        bars = axis.bar(xs, means, width, yerr=[low, high], capsize=2, label=name)
+        bars = axis.bar(xs, [c.mean_seconds for c in group], width, label=name)
+        # the spread: the middle half of the problems (a line from the first to the third quartile), the median
+        axis.vlines(xs, [c.q25_seconds for c in group], [c.q75_seconds for c in group], color="black", lw=1)
+        axis.scatter(xs, [c.median_seconds for c in group], color="black", s=6, zorder=3)
         for bar, c in zip(bars, group, strict=True):
             axis.annotate(f"{c.solved}/{c.problems}", (bar.get_x() + bar.get_width() / 2, 0), ha="center",
                           va="bottom", fontsize=6, rotation=90, xytext=(0, 2), textcoords="offset points")  # fmt: skip
     axis.set_xticks(range(len(sets)), sets, rotation=25, ha="right", fontsize=8)
-    axis.set_ylabel("planning seconds (mean; bars: quartiles)")
-    axis.set_title("runtime per test set (labels: solved / solvable problems)")
+    axis.set_ylabel("planning seconds")
+    axis.set_title("runtime: bar mean, dot median, line quartiles; labels: solved / solvable problems", fontsize=9)
     axis.legend(fontsize=7)
     return _save(fig, path)
 

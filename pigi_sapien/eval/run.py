@@ -58,7 +58,9 @@ def run_experiment(
     backend: Backend = "local",
     address: str | None = None,
     progress: bool = True,
+    command: str = "",
 ) -> RunReport:
+    """Evaluate every problem the folder lacks; `command` (how it was started) goes into the folder's runs."""
     start = time.perf_counter()
     problems = test_problems(experiment)
     done = folder.done()
@@ -92,7 +94,11 @@ def run_experiment(
         close = getattr(outcomes, "close", None)
         if close is not None:
             close()
-    return RunReport(evaluated, len(folder.done()), time.perf_counter() - start)
+    seconds = time.perf_counter() - start
+    if evaluated:
+        folder.add_run({"command": command, "code": code, "machine": machine, "evaluated": evaluated,
+                        "minutes": round(seconds / 60, 1), "workers": workers, "backend": backend})  # fmt: skip
+    return RunReport(evaluated, len(folder.done()), seconds)
 
 
 def machine_description() -> str:

@@ -157,3 +157,13 @@ def checkpoint_path(variant: Variant, task: str) -> Path | None:
         return CHECKPOINTS_DIR / ALL_TASKS / "piginet.pt"
     path = Path(variant.checkpoint).expanduser()
     return path if path.is_absolute() else REPO_DIR / path
+
+
+def repo_relative(path: Path) -> str:
+    """`path` relative to the repository when it lies inside it, else as it is."""
+    from pigi_sapien.paths import REPO_DIR
+
+    try:
+        return path.resolve().relative_to(REPO_DIR.resolve()).as_posix()
+    except ValueError:
+        return str(path)

@@ -4,6 +4,7 @@ test sets' recorded labels and effort."""
 
 import csv
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -77,7 +78,7 @@ def test_replay_writes_its_files_and_agrees_with_the_recorded_effort(replayed: P
             assert row.solved and row.refined == 1
     summary = json.loads((out / "results.json").read_text())
     models = {c["model"] for c in summary["classification"]}
-    assert models == {str(REPO / "checkpoints" / s / "piginet.pt") for s in SETS}
+    assert models == {f"checkpoints/{s}/piginet.pt" for s in SETS}
     assert all(0.0 <= c["auroc"] <= 1.0 for c in summary["classification"])
 
 
@@ -120,4 +121,8 @@ def test_a_live_evaluation_plans_every_problem_with_every_planner(tmp_path: Path
             assert row.scoring_seconds > 0  # the scene's crops rendered and encoded inside the plan
         if row.planner == "baseline":
             assert row.skipped == 0
-    assert (out / "report.html").read_text().count("<img") == 2  # runtime and false positives
+    shown = re.findall(r"<img src='([^']+)'", (out / "report.html").read_text())
+    assert {"figures/runtime.png", "figures/false_positives.png"} <= set(shown)
+    assert all((out / name).is_file() for name in shown)  # the report's pictures lie beside it
+    solved_first = {r.set for r in rows if r.planner == "pigi" and r.solved and r.seed == min(x.seed for x in rows)}
+    assert {f"gifs/{s}-{min(r.seed for r in rows)}-pigi.gif" for s in solved_first} <= set(shown)
