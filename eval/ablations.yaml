@@ -12,8 +12,7 @@ planners:
   - {name: full, planner: pigi, checkpoint: checkpoints/two_fridge_in/piginet.pt}
   - {name: no_images, planner: pigi, checkpoint: checkpoints/ablations/no_images/piginet.pt}
   - {name: no_values, planner: pigi, checkpoint: checkpoints/ablations/no_values/piginet.pt}
-  # Trained next (training/ablations.sh; issue 30 is open until they are here):
-  # - {name: no_images_no_values, planner: pigi, checkpoint: checkpoints/ablations/no_images_no_values/piginet.pt}
-  # - {name: no_init, planner: pigi, checkpoint: checkpoints/ablations/no_init/piginet.pt}
-  # - {name: onehot_words, planner: pigi, checkpoint: checkpoints/ablations/onehot_words/piginet.pt}
+  - {name: no_images_no_values, planner: pigi, checkpoint: checkpoints/ablations/no_images_no_values/piginet.pt}
+  - {name: no_init, planner: pigi, checkpoint: checkpoints/ablations/no_init/piginet.pt}
+  - {name: onehot_words, planner: pigi, checkpoint: checkpoints/ablations/onehot_words/piginet.pt}
   - oracle
