@@ -37,9 +37,7 @@ class PlanOptions:
 def make_scorer(options: PlanOptions, task: str) -> Scorer:
     """The scorer of `options.planner` (`planners.create_scorer`) for problems of `task`; a missing or bad
     --oracle or checkpoint fails here, before any scene is built."""
-    if options.planner not in PLANNERS:
-        raise PigiError(f"unknown planner {options.planner!r}; choose from {', '.join(PLANNERS)}")
-    if options.checkpoint is not None and not PLANNERS[options.planner].learned:
+    if options.checkpoint is not None and options.planner in PLANNERS and not PLANNERS[options.planner].learned:
         raise PigiError(f"--checkpoint is for the learned planners, not {options.planner!r}")
     oracle = None
     if options.planner == "oracle":
