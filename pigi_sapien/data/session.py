@@ -24,9 +24,11 @@ from pigi_sapien.world.spec import SceneSpec
 DEFAULTS = PlannerDefaults()
 
 
-def planner_budget(defaults: PlannerDefaults = DEFAULTS, backjump: bool = True) -> Budget:
+def planner_budget(defaults: PlannerDefaults = DEFAULTS, backjump: bool = True, prechecks: bool = True) -> Budget:
     """The per-skeleton refinement budget of the planner's defaults."""
-    return Budget(seconds=defaults.skeleton_seconds, samples=defaults.skeleton_samples, backjump=backjump)
+    return Budget(
+        seconds=defaults.skeleton_seconds, samples=defaults.skeleton_samples, backjump=backjump, prechecks=prechecks
+    )
 
 
 @dataclass

@@ -8,8 +8,9 @@ disk caches), so its scoring time is what a new scene costs. The planners' order
 problem, so that a slow spell of the machine does not always fall on the same one. The models, encoders
 and robot load once per worker, before the first problem.
 
-Refinement "ours" is today's SAMPLE-PLAN (conflict-directed backjumping, shared prefixes remembered);
-"plain" turns both off: every skeleton refined from scratch with chronological backtracking.
+Refinement "ours" is today's SAMPLE-PLAN (conflict-directed backjumping, shared prefixes remembered, the
+binders' hand and body pre-checks before IK); "plain" turns all three off: every skeleton refined from
+scratch with chronological backtracking, every sampled grasp, placement and base tried by IK.
 """
 
 from typing import TYPE_CHECKING, Any
@@ -124,7 +125,7 @@ class LiveWorker:
         scorer: Scorer = create_scorer(variant.planner, task, path, oracle, warn=False)
         session = ProblemSession.rebuild(self._configs[set_name], seed, spec)
         plain = refinement == "plain"
-        budget = planner_budget(PlannerDefaults(), backjump=not plain)
+        budget = planner_budget(PlannerDefaults(), backjump=not plain, prechecks=not plain)
         e = self.experiment
         result = session.plan(
             scorer, budget, e.k, e.timeout, e.rule, share_prefixes=not plain, scene=FreshScene(spec.to_json())

@@ -36,6 +36,9 @@ class Context:
     log: list[str] = field(default_factory=list)
     seed: int = 0  # SAMPLE-PLAN seeds each binding from this and where in which skeleton it is
     bind_seconds: dict[str, float] = field(default_factory=dict)  # binding time by action name (profiling)
+    # The binders' robot-independent pre-checks (a shut compartment, the hand alone, the body at a sampled
+    # base, a grasp's fit at the next place) before any IK; SAMPLE-PLAN sets it from `Budget.prechecks`.
+    prechecks: bool = True
 
     @staticmethod
     def create(built: BuiltScene, seed: int) -> "Context":

@@ -87,6 +87,7 @@ def plan_grasp(
     rng: np.random.Generator,
     samples: int = 12,
     then: "GraspCheck | None" = None,
+    prechecks: bool = True,
 ) -> GraspPlan | Failure:
     """Sample base configurations and grasps until grasp and pre-grasp are both reachable and free.
 
@@ -94,7 +95,9 @@ def plan_grasp(
     either end of the food, so that the fingers close across its narrow side.
 
     Inside a fridge the grasps do not depend on where the robot stands, so when the hand alone is blocked
-    at every one of them the failure names its blockers (`Failure.blockers`).
+    at every one of them the failure names its blockers (`Failure.blockers`). Without `prechecks` neither
+    the hand alone nor the body at the sampled base is checked before IK: every grasp the fingers fit
+    goes to IK, which finds the collisions (plain refinement).
     """
     points = np.concatenate([entity_points(e) for e in built.segments[food]])
     lo, hi = points.min(axis=0), points.max(axis=0)
@@ -134,7 +137,7 @@ def plan_grasp(
                 graspable.append((width[0], width[1], opening))
         free = []
         for grasp, closed, opening in graspable:
-            blocked = hand_contacts(world, grasp, opening)
+            blocked = hand_contacts(world, grasp, opening) if prechecks else []
             if blocked:
                 failures.append(IKResult(None, "collision", blocked))
             else:
@@ -158,7 +161,7 @@ def plan_grasp(
         # hand there and reach it), the others after them; judged lazily, as the loop below reaches them
         # (the judgement solves IK).
         ordered = _usable_first(free, lambda f: then is None or then(food_pose.inv() * f[0], f[1]))
-        seed = free_seed(world, q, centre, approach, rng)
+        seed = free_seed(world, q, centre, approach, rng, check_body=prechecks)
         if isinstance(seed, IKResult):
             failures.append(seed)
             continue
@@ -219,14 +222,14 @@ def bind_pick(
 ) -> Binding | Failure:
     """Move to a base configuration, reach in, grasp, lift and back out with the food; with `then`, the
     grasps it accepts (those the next action can use) are tried first."""
-    shut = shut_failure(ctx.built, region)
+    shut = shut_failure(ctx.built, region) if ctx.prechecks else None
     if shut is not None:  # no grasp inside a shut compartment, whatever the robot does
         return shut
     causes: dict[str, int] = {}
     last: Failure | None = None
     for _ in range(attempts):
         ctx.samples += 1
-        plan = plan_grasp(ctx.world, ctx.built, food, region, ctx.q, ctx.rng, then=then)
+        plan = plan_grasp(ctx.world, ctx.built, food, region, ctx.q, ctx.rng, then=then, prechecks=ctx.prechecks)
         if isinstance(plan, Failure):
             if plan.blockers is not None:
                 return plan  # more samples come from the same blocked set

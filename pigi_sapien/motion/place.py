@@ -103,7 +103,7 @@ def _reach(ctx: Context, region: str, gripper: sapien.Pose, failures: list[IKRes
     base_xy = ctx.q[[ctx.world.index("root_x_axis_joint"), ctx.world.index("root_y_axis_joint")]]
     yaw = approach_yaw(ctx.built, region, np.asarray(gripper.p), base_xy)
     for _ in range(3):
-        seed = free_seed(ctx.world, ctx.q, np.asarray(gripper.p), yaw, ctx.rng)
+        seed = free_seed(ctx.world, ctx.q, np.asarray(gripper.p), yaw, ctx.rng, check_body=ctx.prechecks)
         if isinstance(seed, IKResult):
             failures.append(seed)
             continue
@@ -193,7 +193,8 @@ def _free_placement(
     causes: dict[str, int],
 ) -> tuple[sapien.Pose, sapien.Pose, float] | None:
     """A placement, the gripper pose there and the lift it comes in at, with the hand check passed (draws
-    are cheap: no IK)."""
+    are cheap: no IK). Without `ctx.prechecks` the first placement drawn, at a lift drawn from LIFTS: the
+    straight paths in and out find the collisions (plain refinement)."""
     assert ctx.held is not None
     for _ in range(1 if fixed is not None else PLACEMENT_DRAWS):
         placement = fixed if fixed is not None else sample_placement(ctx, food, region)
@@ -201,6 +202,8 @@ def _free_placement(
             causes["no room"] = causes.get("no room", 0) + 1
             continue
         gripper = placement * ctx.held.grasp_in_object
+        if not ctx.prechecks:
+            return placement, gripper, LIFTS[int(ctx.rng.integers(len(LIFTS)))]
         holding = finger_joint(ctx.world.joint_names, ctx.q)
         blocked: list[Collision] = []
         for lift in LIFTS:
@@ -220,7 +223,7 @@ def bind_place(
     lack of room or on the hand alone the failure names its blockers (`Failure.blockers`), with the food:
     its grasp came from the pick."""
     assert ctx.held is not None and ctx.held.food == food
-    shut = shut_failure(ctx.built, region)
+    shut = shut_failure(ctx.built, region) if ctx.prechecks else None
     if shut is not None:  # nothing goes into a shut compartment, however the food is held
         return shut
     grasp_in_object = ctx.held.grasp_in_object

@@ -120,7 +120,9 @@ def bind_pull(ctx: Context, fridge: str, door_name: str, samples: int = 10) -> B
         # starts, the arm ends up in the sweep of a wide door (a full-size fridge's, 0.7 m) and the leaf
         # meets the elbow; facing it further round keeps the arm on the side the door turns away from.
         n = door.normal(start + float(ctx.rng.uniform(0.0, 0.5)) * (goal - start))
-        seed = free_seed(ctx.world, ctx.q, middle, math.atan2(-n[1], -n[0]), ctx.rng, near=0.5, far=0.85)
+        seed = free_seed(
+            ctx.world, ctx.q, middle, math.atan2(-n[1], -n[0]), ctx.rng, near=0.5, far=0.85, check_body=ctx.prechecks
+        )
         if isinstance(seed, IKResult):
             failures.append(seed)
             continue

@@ -213,7 +213,9 @@ def push_on(ctx: Context, door: DoorFrame, start: float, fingers: float) -> Push
     yaw = math.atan2(m[1, 0], m[0, 0])  # the hand points along the push
     failures: list[IKResult] = []
     for _ in range(PUSH_BASES):
-        seed = free_seed(ctx.world, ctx.q, np.asarray(middle.p), yaw, ctx.rng, near=0.45, far=0.8)
+        seed = free_seed(
+            ctx.world, ctx.q, np.asarray(middle.p), yaw, ctx.rng, near=0.45, far=0.8, check_body=ctx.prechecks
+        )
         if isinstance(seed, IKResult):
             failures.append(seed)
             continue

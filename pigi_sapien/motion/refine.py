@@ -45,6 +45,9 @@ class Budget:
     # Conflict-directed backjumping on `Failure.blockers`; off, backtracking is purely chronological (every
     # earlier action is rebound `retries` times), as in a plain SAMPLE-PLAN.
     backjump: bool = True
+    # The binders' robot-independent pre-checks before IK (`Context.prechecks`); off with backjumping in
+    # plain refinement, the paper's setting, where a false positive costs its full sample budget.
+    prechecks: bool = True
 
 
 @dataclass
@@ -92,7 +95,8 @@ def _bind(ctx: Context, problem: Problem, action: Action, after: Action | None =
     if action.name == "pick":
         food = action.objects[0]
         into = after.objects[1] if after is not None and after.name == "place" and after.objects[0] == food else ""
-        then = placeable(ctx, food, into) if ":" in into else None  # into a fridge: a grasp that fits it
+        # Into a fridge: a grasp that fits it (a look-ahead by the hand check: a pre-check too).
+        then = placeable(ctx, food, into) if ":" in into and ctx.prechecks else None
         return bind_pick(ctx, food, action.objects[1], then=then)
     if action.name == "place":
         food, region = action.objects
@@ -147,6 +151,7 @@ def sample_plan(
     bindings: list[Binding] = []
     deepest: tuple[int, Failure] = (manipulations[0] if manipulations else 0, Failure(NOTHING_BOUND))
     initial = ctx.snapshot()
+    ctx.prechecks = budget.prechecks
     bound_count = 0
     ended = "retries"  # how the last jump that gave up was decided (ENDINGS)
 

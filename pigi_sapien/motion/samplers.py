@@ -126,15 +126,19 @@ def free_seed(
     target: np.ndarray,
     yaw: float,
     rng: np.random.Generator,
+    check_body: bool = True,
     **ranges: float,
 ) -> np.ndarray | IKResult:
     """An IK seed: q with a sampled base and torso (`sample_base`) where the robot's body touches nothing.
 
     Returns the seed, or a collision result naming what the rejected bases hit. The body's check needs
-    no IK, so a base inside a table costs ~0.1 ms instead of a failed IK."""
+    no IK, so a base inside a table costs ~0.1 ms instead of a failed IK. Without `check_body` (plain
+    refinement, `Budget.prechecks` off) the first base drawn is the seed, and IK finds out."""
     hits: list[str] = []
     for _ in range(BASE_DRAWS):
         seed = seed_at_base(world.joint_names, q, sample_base(target, yaw, rng, **ranges))
+        if not check_body:
+            return seed
         blocked = world.body_collisions(seed)
         if not blocked:
             return seed

@@ -219,3 +219,25 @@ def test_the_time_cap_is_reported_apart_from_the_sample_budget() -> None:
     spent = sample_plan(ctx, problem, with_door, Budget(seconds=60, samples=0))
     assert isinstance(spent, RefineFailure) and spent.reason.startswith("budget exhausted"), spent
     assert spent.ended == "samples"
+
+
+def test_without_prechecks_a_shut_fridge_costs_samples_and_the_door_skeleton_still_binds() -> None:
+    """Plain refinement (`Budget.prechecks` off, the paper's setting): a pick from a shut fridge is not
+    refused before any IK but tried sample by sample until every one of them collides, and the skeleton
+    that opens the door first still binds, to a plan whose every segment is checked as before."""
+    realised = _realise("one_fridge_table_pick", 2)
+    problem = problem_from_spec(realised.spec)
+    ctx = Context.create(realised.built, 0)
+    short, with_door = ForbidSearch(problem).next_batch(2)
+    checked = sample_plan(ctx, problem, short, Budget(seconds=30))
+    plain = sample_plan(ctx, problem, short, Budget(seconds=60, backjump=False, prechecks=False))
+    assert isinstance(checked, RefineFailure) and isinstance(plain, RefineFailure)
+    assert checked.samples == 0 and checked.ended == "blockers"  # refused at once: the door is shut
+    assert plain.samples >= 3 and plain.ended == "retries"  # every pick attempt drawn and tried
+    assert plain.action_index == 1 and "fridge1:door1" in plain.reason, plain
+    assert ctx.prechecks is False
+    bound = sample_plan(ctx, problem, with_door, Budget(seconds=60, backjump=False, prechecks=False))
+    assert isinstance(bound, BoundPlan), bound
+    assert ctx.held is not None and ctx.held.food == realised.spec.goal.object
+    timed = time_plan(bound, ctx)
+    assert [s.kind for s in timed][:7] == ["open", "move", "approach", "close", "pull", "release", "retreat"]
