@@ -12,7 +12,9 @@ run() {
   if [ -z "${FORCE:-}" ] && [ -f "checkpoints/ablations/$1/piginet.pt" ] && [ -f "checkpoints/ablations/$1/piginet.md" ]; then
     echo "checkpoints/ablations/$1: trained already (FORCE=1 retrains)"; return
   fi
-  "$PIGI" train training/piginet.yaml --set "datasets=[$DATASET]" --set "out=checkpoints/ablations/$1/piginet.pt" "${@:2}"
+  # As the ablation models were trained (before the cost head, budget 0s left out), so that they reproduce.
+  "$PIGI" train training/piginet.yaml --set "datasets=[$DATASET]" --set "out=checkpoints/ablations/$1/piginet.pt" \
+    --set model.cost_head=false --set training.train_on_doubtful=false "${@:2}"
 }
 
 run no_images  --set model.objects=name                         # objects by their names only, no crops

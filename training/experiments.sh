@@ -5,7 +5,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PIGI=${PIGI:-.venv/bin/pigi}
-run() { "$PIGI" train training/piginet.yaml --set "out=outputs/experiments/$1/piginet.pt" "${@:2}"; }
+# These ran before the cost head (issue 31): it is off here, and budget 0s are not trained on unless a run
+# says so, as the defaults were then, so that the table reproduces.
+PINNED=(--set model.cost_head=false --set training.train_on_doubtful=false)
+run() { "$PIGI" train training/piginet.yaml --set "out=outputs/experiments/$1/piginet.pt" "${PINNED[@]}" "${@:2}"; }
 
 # The defaults before commit 024f4fe: IsJoint/IsSpaceOf initial tokens kept, budget 0s trained on.
 OLD_DROPS="model.dropped_predicates=[BConf,Containable,Door,Food,Fridge,Graspable,Pose,Position,Space,Stackable,Supported,Table]"

@@ -85,7 +85,13 @@ def build_parser() -> OneLineParser:
     )
     p.add_argument("-k", type=positive_int, default=defaults.k, help="skeletons per batch")
     p.add_argument("--timeout", type=positive_seconds, default=defaults.timeout, help="planning seconds in all")
-    p.add_argument("--threshold", choices=THRESHOLD_RULES, default=defaults.rule)
+    p.add_argument(
+        "--threshold",
+        choices=THRESHOLD_RULES,
+        default=defaults.rule,
+        help="refinement order: cost = probability / expected cost (default); paper = by score, below 0.5 "
+        "dropped; cascade; none = by score",
+    )
     p.add_argument(
         "--skeleton-seconds",
         type=positive_seconds,

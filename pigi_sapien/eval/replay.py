@@ -1,7 +1,7 @@
 """Replay: what an ordering of a test problem's recorded skeletons would have cost, from the labels and
 the per-skeleton refinement effort the dataset recorded, without planning again.
 
-A planner's ordering is `planning.scorers.select(scores, rule)` of its scores for the recorded batch
+A planner's ordering is `planning.scorers.select(scores, rule, costs)` of its estimates for the recorded batch
 (the same function `batch_sorted_tamp` refines by), so Baseline (every score 1), PIGI, PIGI-0/1 and any
 new rule replay exactly as they would choose; the two oracles are score vectors too (the first feasible
 skeleton in Baseline's order; the cheapest feasible one). The cost of an ordering is the seconds and
@@ -85,11 +85,19 @@ def replay_order(effort: ProblemEffort, order: Sequence[int]) -> ReplayOutcome:
     return ReplayOutcome(False, seconds, samples, len(order), len(order), wasted, None, None)
 
 
-def replay_scores(effort: ProblemEffort, scores: Sequence[float], rule: ThresholdRule) -> ReplayOutcome:
-    """What a planner scoring the batch with `scores` would have refined, and at what cost."""
+def replay_scores(
+    effort: ProblemEffort, scores: Sequence[float], rule: ThresholdRule, costs: Sequence[float] | None = None
+) -> ReplayOutcome:
+    """What a planner scoring the batch with `scores` (and expecting `costs`; plan lengths by default, as
+    `planning.scorers.estimate` gives for a scorer without costs) would have refined, and at what cost."""
     if len(scores) != len(effort.skeletons):
         raise ValueError(f"{len(scores)} scores for {len(effort.skeletons)} recorded skeletons")
-    return replay_order(effort, select(scores, rule))
+    return replay_order(effort, select(scores, rule, lengths(effort) if costs is None else costs))
+
+
+def lengths(effort: ProblemEffort) -> list[float]:
+    """The recorded skeletons' plan lengths: the expected costs of a scorer that predicts none."""
+    return [float(s.length) for s in effort.skeletons]
 
 
 def baseline_scores(effort: ProblemEffort) -> list[float]:
@@ -109,8 +117,3 @@ def cheapest_feasible_scores(effort: ProblemEffort) -> list[float]:
     feasible = [i for i, s in enumerate(effort.skeletons) if s.feasible]
     cheapest = min(feasible, key=lambda i: (effort.skeletons[i].seconds, i)) if feasible else None
     return [1.0 if i == cheapest else 0.0 for i in range(len(effort.skeletons))]
-
-
-def accept_scores(probabilities: Sequence[float], accept: float) -> list[float]:
-    """PIGI-0/1: 1 at or above `accept`, 0 below (as `learning.scorer.PigiScorer` with `accept`)."""
-    return [1.0 if p >= accept else 0.0 for p in probabilities]

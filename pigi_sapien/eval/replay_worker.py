@@ -7,20 +7,23 @@ import time
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from pigi_sapien.config.registry import TASK_SETS
 from pigi_sapien.data.record import ProblemRecord
 from pigi_sapien.data.store import DatasetFolder, open_dataset
 from pigi_sapien.domain.problem import Problem
 from pigi_sapien.eval.replay import (
     ProblemEffort,
-    accept_scores,
     baseline_scores,
     cheapest_feasible_scores,
     first_feasible_scores,
+    lengths,
     replay_scores,
 )
 from pigi_sapien.eval.rows import Row, replay_row
 from pigi_sapien.eval.spec import Experiment, Variant, checkpoint_path, repo_relative
+from pigi_sapien.learning.scorer import PigiScorer
 from pigi_sapien.planning.registry import PlannerDefaults
 
 Job = tuple[str, int]  # (task set, seed)
@@ -34,6 +37,8 @@ class ReplayWorker:
         torch.set_num_threads(threads)
         self.experiment = Experiment.model_validate(experiment)
         self._folders: dict[str, DatasetFolder] = {}
+        # This problem's model outputs by checkpoint: PIGI and PIGI-0/1 of one model share a forward pass.
+        self._predictions: dict[int, dict[str, tuple[np.ndarray, np.ndarray | None]]] = {}
 
     def folder(self, set_name: str) -> DatasetFolder:
         if set_name not in self._folders:
@@ -43,15 +48,16 @@ class ReplayWorker:
     def run(self, job: Job) -> Done:
         set_name, seed = job
         record = self.folder(set_name).read(seed)
+        self._predictions = {}
         effort = ProblemEffort.of(record)
         probabilities: dict[str, list[float]] = {}
         score_seconds: dict[str, float] = {}
         rows = []
         for variant in self.experiment.planners:
-            scores = self._scores(variant, record, effort, probabilities, score_seconds)
-            outcome = replay_scores(effort, scores, self.experiment.rule)
+            scores, costs = self._estimates(variant, record, effort, probabilities, score_seconds)
+            outcome = replay_scores(effort, scores, self.experiment.rule, costs)
             choice = outcome.choice
-            refined = set(_refined(scores, self.experiment.rule, choice))
+            refined = set(_refined(scores, costs, self.experiment.rule, choice))
             skipped = 0 if choice is None else sum(1 for i in range(choice) if i not in refined)
             rows.append(replay_row(variant.name, set_name, seed, outcome, effort.solvable, skipped))
         extra = {
@@ -62,44 +68,47 @@ class ReplayWorker:
         }
         return set_name, seed, rows, extra
 
-    def _scores(
+    def _estimates(
         self,
         variant: Variant,
         record: ProblemRecord,
         effort: ProblemEffort,
         probabilities: dict[str, list[float]],
         score_seconds: dict[str, float],
-    ) -> list[float]:
+    ) -> tuple[list[float], list[float]]:
+        """A planner's scores and expected costs for the recorded batch (plan lengths where it predicts none)."""
         if variant.planner == "baseline":
-            return baseline_scores(effort)
+            return baseline_scores(effort), lengths(effort)
         if variant.planner == "oracle":
-            return first_feasible_scores(effort)
+            return first_feasible_scores(effort), lengths(effort)
         if variant.planner == "cheapest":
-            return cheapest_feasible_scores(effort)
+            return cheapest_feasible_scores(effort), lengths(effort)
         path = checkpoint_path(variant, record.task)
         assert path is not None
         key = repo_relative(path)  # results name a shipped model as the repository does, on any machine
-        if key not in probabilities:
+        if key not in self._predictions.get(record.seed, {}):
             start = time.perf_counter()
-            probabilities[key] = _probabilities(path, record)
+            self._predictions.setdefault(record.seed, {})[key] = _predictions(path, record)
             score_seconds[key] = time.perf_counter() - start
-        p = probabilities[key]
-        return accept_scores(p, PlannerDefaults().accept) if variant.planner == "pigi01" else p
+        p, costs = self._predictions[record.seed][key]
+        probabilities[key] = [float(x) for x in p]
+        accept = PlannerDefaults().accept if variant.planner == "pigi01" else None
+        estimates = PigiScorer.estimates_of(p, costs, [label.skeleton for label in record.labels], accept)
+        return estimates.scores, estimates.costs
 
 
-def _probabilities(path: Path, record: ProblemRecord) -> list[float]:
+def _predictions(path: Path, record: ProblemRecord) -> tuple[np.ndarray, np.ndarray | None]:
     from pigi_sapien.data.images import SpecScene
-    from pigi_sapien.learning.scorer import PigiScorer
 
     scorer = PigiScorer.load(path).with_scene(SpecScene(record.spec_json))
     assert isinstance(scorer, PigiScorer)
     problem = Problem.from_json(record.problem_json)
-    return [float(x) for x in scorer.probabilities(problem, [label.skeleton for label in record.labels])]
+    return scorer.predictions(problem, [label.skeleton for label in record.labels])
 
 
-def _refined(scores: list[float], rule: Any, choice: int | None) -> list[int]:
+def _refined(scores: list[float], costs: list[float], rule: Any, choice: int | None) -> list[int]:
     """The indices an ordering refines, up to and including its choice."""
     from pigi_sapien.planning.scorers import select
 
-    order = select(scores, rule)
+    order = select(scores, rule, costs)
     return order if choice is None else order[: order.index(choice) + 1]

@@ -3,6 +3,7 @@ that made it) and its training curves (PNG), written beside the checkpoint. Both
 `pigi train` replaces only files it wrote itself."""
 
 import json
+import math
 import os
 from pathlib import Path
 from typing import Any
@@ -68,6 +69,14 @@ def write_card(checkpoint: Path, info: dict[str, Any]) -> Path:
         for labels, at, m in rows_of_metrics
         if m
     )
+    kept = info["history"][info["best_epoch"] - 1] if info.get("history") else {}
+    cost = kept.get("cost_error")
+    cost_line = (
+        f"\nCost head: validation error of the predicted log seconds of refinement {cost:.3f} (RMSE; a factor of "
+        f"{math.exp(cost):.2f}) at the kept epoch; the planner orders by probability over this cost.\n"
+        if cost is not None
+        else ""
+    )
     text = f"""{CARD_MARK}
 # PIGINet: `{checkpoint.name}`
 
@@ -91,7 +100,7 @@ calibration error and loss do not depend on the threshold.
 | labels | threshold | accuracy | precision | recall | F1 | AUROC | calibration error | loss | skeletons | feasible |
 |---|---|---|---|---|---|---|---|---|---|---|
 {scores}
-
+{cost_line}
 Training took {info["seconds"] / 60:.1f} minutes on {info["training"]["threads"]} CPU threads; code {info["code"]};
 {info["parameters"]:,} parameters; phrase features from {info.get("text_encoder", "all-MiniLM-L6-v2")}.
 Curves: `{curves_path(checkpoint).name}`.
@@ -117,8 +126,10 @@ def write_curves(checkpoint: Path, history: list[dict[str, Any]], best_epoch: in
 
     epochs = [h["epoch"] for h in history]
     fig, (left, right) = plt.subplots(1, 2, figsize=(9, 3.4))
-    left.plot(epochs, [h["train_loss"] for h in history], label="train loss (weighted BCE)")
+    left.plot(epochs, [h["train_loss"] for h in history], label="train loss (weighted BCE + cost)")
     left.plot(epochs, [h["loss"] for h in history], label="validation loss (BCE)")
+    if any(h.get("cost_error") is not None for h in history):
+        left.plot(epochs, [h.get("cost_error") for h in history], label="validation cost error (log s)")
     left.set_xlabel("epoch")
     left.legend()
     for key in ("accuracy", "auroc", "f1"):

@@ -83,7 +83,8 @@ def load_checkpoint(path: Path) -> Checkpoint:
     if tuple(payload.get("vocabulary", ())) != VOCABULARY:
         raise CheckpointError(f"{path}: trained on another domain vocabulary")
     try:
-        settings = ModelSettings.from_json(payload["model"])
+        # A checkpoint saved before the cost head existed has none (its settings do not name it).
+        settings = ModelSettings.from_json({"cost_head": False, **payload["model"]})
         state = payload["state"]
         text = state.get("text_features") if settings.text == "pretrained" else None
         model = PIGINet(settings, IMAGE_FEATURES, text)

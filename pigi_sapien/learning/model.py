@@ -5,7 +5,9 @@ positional encoding: sinusoidal by index for actions, one learned vector shared 
 another shared by all initial tokens. A Transformer encoder reads plan, goal, init in that order with
 full attention, except that an action cannot attend to later actions; the first position's output
 through Linear and Sigmoid is the probability that the skeleton can be refined (`readout: last_action`
-reads the last action's output instead, which the mask lets see the whole plan).
+reads the last action's output instead, which the mask lets see the whole plan). A second Linear on the
+same output (`cost_head`) predicts the log seconds refining the skeleton takes, bound or not: the planner
+orders by probability over expected cost (`planning.scorers.select`).
 """
 
 import torch
@@ -68,6 +70,8 @@ class PIGINet(nn.Module):
         )
         self.encoder = nn.TransformerEncoder(layer, settings.layers, enable_nested_tensor=False)
         self.head = nn.Linear(width, 1)
+        # What refining the skeleton costs: log seconds, whatever the outcome (`ModelSettings.cost_head`).
+        self.cost = nn.Linear(width, 1) if settings.cost_head else None
         # Embedding tables start small, like the learned positions: N(0, 1) rows would be ~sqrt(width) long
         # and drown the crop, value and word embeddings they are added to.
         for table in (self.identity, self.parent, self.free):
@@ -106,6 +110,16 @@ class PIGINet(nn.Module):
 
     def forward(self, batch: Batch) -> torch.Tensor:
         """Logits (B,): feasibility before the sigmoid."""
+        return self.head(self.readout(batch)).squeeze(-1)
+
+    def outputs(self, batch: Batch) -> tuple[torch.Tensor, torch.Tensor | None]:
+        """Logits (B,) and, with a cost head, the predicted log seconds of refining each skeleton (B,)."""
+        read = self.readout(batch)
+        cost = self.cost(read).squeeze(-1) if self.cost is not None else None
+        return self.head(read).squeeze(-1), cost
+
+    def readout(self, batch: Batch) -> torch.Tensor:
+        """(B, width): the encoder's output at the read position, which the heads read."""
         x = self.embed(batch)
         blocked = attention_block(batch.part, batch.position)
         padding = batch.part == PAD_PART
@@ -118,21 +132,28 @@ class PIGINet(nn.Module):
             x = self.encoder(
                 x, mask=blocked.repeat_interleave(self.settings.heads, dim=0), src_key_padding_mask=padding
             )
-            return self.head(x[rows, read]).squeeze(-1)
+            return x[rows, read]
         # Scoring reads one position, so the last layer runs for that query alone: its keys and values
         # for every token, its attention and feed-forward for one (a quarter of that layer's work).
         *first, last = self.encoder.layers
         per_head = blocked.repeat_interleave(self.settings.heads, dim=0)
         for layer in first:
             x = layer(x, src_mask=per_head, src_key_padding_mask=padding)
-        return self.head(_read_layer(last, x, read, blocked[rows, read] | padding)).squeeze(-1)
+        return _read_layer(last, x, read, blocked[rows, read] | padding)
 
     @torch.no_grad()
     def probabilities(self, batch: Batch) -> torch.Tensor:
+        return self.estimates(batch)[0]
+
+    @torch.no_grad()
+    def estimates(self, batch: Batch) -> tuple[torch.Tensor, torch.Tensor | None]:
+        """Feasibility probabilities (B,) and, with a cost head, the expected refinement cost (B,): seconds
+        plus `train.COST_FLOOR` (the head predicts the log of that sum), so always positive."""
         was = self.training
         self.eval()
         try:
-            return torch.sigmoid(self.forward(batch))
+            logits, log_cost = self.outputs(batch)
+            return torch.sigmoid(logits), None if log_cost is None else torch.exp(log_cost)
         finally:
             self.train(was)
 

@@ -1,5 +1,6 @@
-"""PIGINet as a planning-layer scorer (`planning.scorers.SceneScorer`): PIGI sorts by the model's score,
-PIGI-0/1 accepts what scores at least a threshold. The scene's crops are encoded once per scene (and
+"""PIGINet as a planning-layer scorer (`planning.scorers.SceneScorer`, and `CostScorer` once bound to a
+scene): PIGI orders by the model's probability over its expected cost (`cost_head`), PIGI-0/1 accepts
+what scores at least a threshold. The scene's crops are encoded once per scene (and
 cached on disk by content), so later batches of one problem cost the Transformer alone.
 
     scorer = PigiScorer.load(path)                 # a bad checkpoint fails here, in one line
@@ -20,9 +21,9 @@ from pigi_sapien.errors import PigiError
 from pigi_sapien.learning.batch import ProblemInputs
 from pigi_sapien.learning.checkpoint import Checkpoint, load_checkpoint
 from pigi_sapien.learning.features import crop_features
-from pigi_sapien.learning.train import predict
+from pigi_sapien.learning.train import predict_estimates
 from pigi_sapien.paths import CHECKPOINTS_DIR
-from pigi_sapien.planning.scorers import SceneView, Scorer
+from pigi_sapien.planning.scorers import Estimates, SceneView, Scorer, accept_scores
 
 ALL_TASKS = "all"
 
@@ -95,11 +96,28 @@ class PigiScorer:
         return self._inputs[problem.name]
 
     def probabilities(self, problem: Problem, skeletons: Sequence[Skeleton]) -> np.ndarray:
+        return self.predictions(problem, skeletons)[0]
+
+    def predictions(self, problem: Problem, skeletons: Sequence[Skeleton]) -> tuple[np.ndarray, np.ndarray | None]:
+        """The model's probabilities and, with a cost head, its expected refinement costs (one forward pass)."""
         inputs = self.inputs(problem)
-        return predict(self.checkpoint.model, [(inputs, s) for s in skeletons])
+        return predict_estimates(self.checkpoint.model, [(inputs, s) for s in skeletons])
 
     def score(self, problem: Problem, skeletons: Sequence[Skeleton]) -> list[float]:
-        p = self.probabilities(problem, skeletons)
-        if self.accept is not None:
-            return [1.0 if x >= self.accept else 0.0 for x in p]
-        return [float(x) for x in p]
+        return self.estimate(problem, skeletons).scores
+
+    def estimate(self, problem: Problem, skeletons: Sequence[Skeleton]) -> Estimates:
+        """Scores and expected costs (`planning.scorers.CostScorer`). PIGI-0/1 and a model without a cost
+        head give plan lengths as costs: PIGI-0/1 then refines what it accepts in ascending length."""
+        p, costs = self.predictions(problem, skeletons)
+        return self.estimates_of(p, costs, skeletons, self.accept)
+
+    @staticmethod
+    def estimates_of(
+        p: np.ndarray, costs: np.ndarray | None, skeletons: Sequence[Skeleton], accept: float | None
+    ) -> Estimates:
+        """The estimates a PIGI (accept None) or PIGI-0/1 planner takes from the model's outputs."""
+        lengths = [float(len(s.actions)) for s in skeletons]
+        if accept is not None:
+            return Estimates(accept_scores([float(x) for x in p], accept), lengths)
+        return Estimates([float(x) for x in p], lengths if costs is None else [float(c) for c in costs])

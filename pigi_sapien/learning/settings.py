@@ -65,6 +65,10 @@ class ModelSettings:
     # With identities (`objects: name|both`): a part's embedding (a door, a compartment) also carries its
     # parent's identity (its fridge), which `IsJoint`/`IsSpaceOf` state anyway, so parts of one fridge match.
     parents: bool = True
+    # A second output: the log seconds refining a skeleton takes (bound, refuted or out of budget), trained
+    # on the datasets' recorded refinement times, so that the planner can order by probability over cost.
+    # Checkpoints saved before it have none (`checkpoint.load_checkpoint`).
+    cost_head: bool = True
 
     def dropped_init(self) -> frozenset[str]:
         """Initial predicates left out of the sequence: `dropped_predicates`, but `PARENT_PREDICATES` only
@@ -117,7 +121,12 @@ class TrainSettings:
     # `train.DOUBTFUL`) are trained on. Validation reports every label either way.
     # Leaving them out raised two_fridge_in's validation AUROC from 0.940 to 0.949 on all labels, 0.963 to
     # 0.968 on the certain ones (training/README.md).
-    train_on_doubtful: bool = False
+    # Since the cost head: true. A skeleton refinement gives up on within the sample budget is, to a planner
+    # with that budget, one that fails, and the most expensive kind (92% of PIGI's false-positive time in the
+    # replay of the test sets, issue 31): a model that never saw them scored them 0.99.
+    train_on_doubtful: bool = True
+    # The cost head's loss weight: BCE + cost_weight * squared error of the log seconds (`cost_head`).
+    cost_weight: float = 0.25
 
     def __post_init__(self) -> None:
         for name in ("epochs", "batch", "patience", "views", "threads"):
@@ -125,6 +134,8 @@ class TrainSettings:
                 raise ConfigError(f"training.{name} must be at least 1")
         if self.learning_rate <= 0 or self.weight_decay < 0:
             raise ConfigError("training.learning_rate must be positive and training.weight_decay not negative")
+        if self.cost_weight < 0:
+            raise ConfigError("training.cost_weight must not be negative")
         if not 0 <= self.validation <= 0.5:
             raise ConfigError("training.validation must be in [0, 0.5]")
 

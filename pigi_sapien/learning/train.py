@@ -38,6 +38,7 @@ class TrainingProblem:
     skeletons: tuple[Skeleton, ...]
     labels: tuple[int, ...]
     certainties: tuple[str, ...] = ()  # per skeleton, as the dataset records it ("bound", "refuted", ...)
+    seconds: tuple[float, ...] = ()  # per skeleton, its recorded refinement time (the cost head's target)
 
 
 @dataclass
@@ -79,23 +80,44 @@ def split_problems(
     return [problems[i] for i in training], [problems[i] for i in validation]
 
 
-def _examples(problems: Sequence[TrainingProblem], doubtful: bool = True) -> list[tuple[ProblemInputs, Skeleton, int]]:
-    """Every (inputs, skeleton, label); without `doubtful`, not the labels `DOUBTFUL` names."""
+Example = tuple[ProblemInputs, Skeleton, int, float]  # inputs, skeleton, label, refinement seconds (nan: unknown)
+COST_FLOOR = 0.01  # seconds added before the log: a refutation in microseconds costs about what one in 10 ms does
+
+
+def _examples(problems: Sequence[TrainingProblem], doubtful: bool = True) -> list[Example]:
+    """Every (inputs, skeleton, label, seconds); without `doubtful`, not the labels `DOUBTFUL` names."""
     return [
-        (p.inputs, s, y)
+        (p.inputs, s, y, t)
         for p in problems
-        for s, y, c in zip(p.skeletons, p.labels, _certainties(p), strict=True)
+        for s, y, c, t in zip(p.skeletons, p.labels, _certainties(p), _seconds(p), strict=True)
         if doubtful or c not in DOUBTFUL
     ]
 
 
+def log_cost(seconds: Sequence[float]) -> torch.Tensor:
+    """The cost head's target: log(seconds + COST_FLOOR); nan where the time is unknown."""
+    return torch.log(torch.tensor(list(seconds), dtype=torch.float32) + COST_FLOOR)
+
+
 def predict(model: PIGINet, items: Sequence[tuple[ProblemInputs, Skeleton]], batch: int = 256) -> np.ndarray:
     """Feasibility probabilities, deterministic (no shuffling, view 0)."""
-    out = []
+    return predict_estimates(model, items, batch)[0]
+
+
+def predict_estimates(
+    model: PIGINet, items: Sequence[tuple[ProblemInputs, Skeleton]], batch: int = 256
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """Feasibility probabilities and, with a cost head, expected refinement seconds (None without one)."""
+    probabilities, costs = [], []
     for start in range(0, len(items), batch):
         encoded = encode_batch(items[start : start + batch], model.settings, model.image_size)
-        out.append(model.probabilities(encoded).numpy())
-    return np.concatenate(out) if out else np.zeros(0)
+        p, c = model.estimates(encoded)
+        probabilities.append(p.numpy())
+        if c is not None:
+            costs.append(c.numpy())
+    if not probabilities:
+        return np.zeros(0), np.zeros(0) if model.cost is not None else None
+    return np.concatenate(probabilities), np.concatenate(costs) if costs else None
 
 
 def train(
@@ -131,7 +153,7 @@ def _train(
     held = _examples(validation)
     if not examples:
         raise ValueError("no training examples")
-    positives = sum(y for *_, y in examples)
+    positives = sum(y for _, _, y, _ in examples)
     negatives = len(examples) - positives
     if not negatives and not settings.train_on_doubtful:
         raise ConfigError(
@@ -156,20 +178,27 @@ def _train(
         for at in range(0, len(order), settings.batch):
             chosen = [examples[i] for i in order[at : at + settings.batch]]
             batch = encode_batch(
-                [(p, s) for p, s, _ in chosen], model_settings, IMAGE_FEATURES, rng, [y for *_, y in chosen]
+                [(p, s) for p, s, _, _ in chosen], model_settings, IMAGE_FEATURES, rng, [y for _, _, y, _ in chosen]
             )
             assert batch.labels is not None
-            loss = loss_fn(model(batch), batch.labels)
+            logits, predicted_cost = model.outputs(batch)
+            loss = loss_fn(logits, batch.labels)
+            if predicted_cost is not None and settings.cost_weight > 0:
+                target = log_cost([t for *_, t in chosen])
+                known = ~torch.isnan(target)
+                if known.any():
+                    loss = loss + settings.cost_weight * torch.mean((predicted_cost[known] - target[known]) ** 2)
             optimiser.zero_grad()
             loss.backward()
             optimiser.step()
             total += float(loss.detach()) * batch.size
             seen += batch.size
-        if held:
-            metrics = evaluate(predict(model, [(p, s) for p, s, _ in held]), np.array([y for *_, y in held]))
-        else:  # nothing held out (a tiny dataset): report the training set
-            metrics = evaluate(predict(model, [(p, s) for p, s, _ in examples]), np.array([y for *_, y in examples]))
+        judged = held or examples  # nothing held out (a tiny dataset): report the training set
+        probabilities, costs = predict_estimates(model, [(p, s) for p, s, _, _ in judged])
+        metrics = evaluate(probabilities, np.array([y for _, _, y, _ in judged]))
         record = {"epoch": epoch, "train_loss": total / seen, "seconds": time.perf_counter() - t0, **metrics.to_json()}
+        if costs is not None:
+            record["cost_error"] = cost_error(costs, [t for *_, t in judged])
         history.append(record)
         bar.set_postfix(loss=f"{total / seen:.3f}", auroc=f"{metrics.auroc:.3f}", acc=f"{metrics.accuracy:.3f}")
         log.info("epoch %d: train loss %.4f; validation %s", epoch, total / seen, metrics.line())
@@ -218,6 +247,22 @@ def _final_metrics(
         evaluate(scores, labels, threshold),
         evaluate(scores[certain], labels[certain], threshold),
     )
+
+
+def cost_error(costs: np.ndarray, seconds: Sequence[float]) -> float | None:
+    """Root mean squared error of the predicted log seconds, over the skeletons whose time is known."""
+    target = log_cost(seconds).numpy()
+    known = ~np.isnan(target)
+    if not known.any():
+        return None
+    return float(np.sqrt(np.mean((np.log(costs[known]) - target[known]) ** 2)))
+
+
+def _seconds(problem: TrainingProblem) -> tuple[float, ...]:
+    """Per skeleton, its recorded refinement seconds; nan throughout where the record has none."""
+    if len(problem.seconds) == len(problem.labels):
+        return problem.seconds
+    return (float("nan"),) * len(problem.labels)
 
 
 def _certainties(problem: TrainingProblem) -> tuple[str | None, ...]:

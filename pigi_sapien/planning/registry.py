@@ -24,7 +24,7 @@ PLANNERS: dict[str, PlannerSpec] = {
     for p in (
         PlannerSpec("baseline", "every skeleton scores 1: refine in ascending plan length"),
         PlannerSpec("oracle", "refine only the skeleton a solved plan.json bound (--oracle)"),
-        PlannerSpec("pigi", "sort by PIGINet's score; the threshold rule drops low scores", learned=True),
+        PlannerSpec("pigi", "order by PIGINet's probability over its expected cost (--threshold)", learned=True),
         PlannerSpec(
             "pigi01", "accept what PIGINet scores >= the accept threshold; ascending length", learned=True, binary=True
         ),
@@ -37,7 +37,9 @@ THRESHOLD_RULES: tuple[str, ...] = get_args(ThresholdRule)
 class PlannerDefaults:
     k: int = 100  # skeletons per batch
     timeout: float = 300.0  # planning seconds in all
-    rule: ThresholdRule = "paper"
+    # Refinement order: decreasing feasibility / expected cost (`scorers.select`). The paper's rule (decreasing
+    # feasibility, below 0.5 dropped) chose 12-action plans over 6-action ones on near-saturated scores.
+    rule: ThresholdRule = "cost"
     skeleton_seconds: float = 40.0  # refinement time cap per skeleton (a safety net)
     skeleton_samples: int = 150  # binder samples per skeleton
     max_length: int = 30  # longest skeleton, in actions

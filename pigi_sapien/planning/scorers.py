@@ -68,18 +68,58 @@ class OracleScorer:
         return [1.0 if s.tuples in self.feasible else 0.0 for s in skeletons]
 
 
-ThresholdRule = Literal["paper", "cascade", "none"]
+@runtime_checkable
+class CostScorer(Protocol):
+    """A scorer that also predicts what refining each skeleton costs (its expected seconds, bound or not)."""
+
+    @property
+    def name(self) -> str: ...
+
+    def score(self, problem: Problem, skeletons: Sequence[Skeleton]) -> list[float]: ...
+
+    def estimate(self, problem: Problem, skeletons: Sequence[Skeleton]) -> "Estimates": ...
+
+
+@dataclass(frozen=True)
+class Estimates:
+    scores: list[float]  # feasibility, as `Scorer.score`
+    costs: list[float]  # expected refinement cost, in any unit shared by the batch (seconds, or actions)
+
+
+def estimate(scorer: Scorer, problem: Problem, skeletons: Sequence[Skeleton]) -> Estimates:
+    """Scores and expected costs: the scorer's own where it predicts costs (`CostScorer`), else the plan
+    length stands for the cost (refinement binds every action, so longer plans cost more to try)."""
+    if isinstance(scorer, CostScorer):
+        return scorer.estimate(problem, skeletons)
+    return Estimates(scorer.score(problem, skeletons), [float(len(s.actions)) for s in skeletons])
+
+
+def accept_scores(probabilities: Sequence[float], accept: float) -> list[float]:
+    """PIGI-0/1: 1 at or above `accept`, 0 below."""
+    return [1.0 if p >= accept else 0.0 for p in probabilities]
+
+
+ThresholdRule = Literal["cost", "paper", "cascade", "none"]
 CASCADE = (0.5, 0.25, 1e-4)
 
 
-def select(scores: Sequence[float], rule: ThresholdRule) -> list[int]:
-    """Indices of the skeletons to refine, in decreasing score (ties keep batch order: ascending length).
+def select(scores: Sequence[float], rule: ThresholdRule, costs: Sequence[float] | None = None) -> list[int]:
+    """Indices of the skeletons to refine, in order. Skeletons scoring 0 are never refined (Algorithm 1,
+    line 14); ties keep batch order (ascending length).
 
-    - "paper": drop scores below 0.5 unless all are below it;
+    - "cost": every positive score, in decreasing score / cost: refining alternatives until one succeeds,
+      this order minimises the expected cost to the first success (for independent outcomes with success
+      probability p_i and cost c_i, descending p_i / c_i). A 0.995 12-action plan no longer goes before a
+      0.987 6-action one; with every score 1 (Baseline) it is ascending cost. Needs `costs`;
+    - "paper": decreasing score; drop scores below 0.5 unless all are below it;
     - "cascade" (the authors' code): threshold 0.5, then 0.25, then 1e-4 while at most one passes;
-    - "none": keep every positive score.
-    Skeletons scoring 0 are never refined (Algorithm 1, line 14).
+    - "none": every positive score, in decreasing score.
     """
+    if rule == "cost":
+        if costs is None or len(costs) != len(scores):
+            raise ValueError("the cost rule needs one expected cost per score")
+        ratio = [s / max(c, 1e-9) for s, c in zip(scores, costs, strict=True)]
+        return sorted((i for i in range(len(scores)) if scores[i] > 0), key=lambda i: (-ratio[i], i))
     order = sorted(range(len(scores)), key=lambda i: (-scores[i], i))
     positive = [i for i in order if scores[i] > 0]
     if rule == "none":

@@ -1,5 +1,6 @@
 """BATCH-SORTED-TAMP (the paper's Algorithm 1): search a batch of k distinct skeletons, score them, refine
-in decreasing score, return the first bound plan. Refinement is injected, so this stays free of geometry.
+in the rule's order (by default decreasing score / expected cost: `scorers.select`), return the first bound
+plan. Refinement is injected, so this stays free of geometry.
 """
 
 import logging
@@ -11,7 +12,7 @@ from typing import Generic, TypeVar
 from pigi_sapien.domain.problem import Problem
 from pigi_sapien.domain.terms import Skeleton
 from pigi_sapien.planning.forbid_search import ForbidSearch
-from pigi_sapien.planning.scorers import Scorer, ThresholdRule, select
+from pigi_sapien.planning.scorers import Scorer, ThresholdRule, estimate, select
 
 log = logging.getLogger(__name__)
 Plan = TypeVar("Plan")
@@ -69,7 +70,7 @@ def batch_sorted_tamp(
     refine: RefineFn[Plan],
     k: int = 100,
     timeout: float = 300.0,
-    rule: ThresholdRule = "paper",
+    rule: ThresholdRule = "cost",
     max_length: int = 30,
 ) -> TampResult[Plan]:
     """Plan until a skeleton binds, the skeletons run out (up to `max_length`), or `timeout` seconds pass.
@@ -98,9 +99,10 @@ def batch_sorted_tamp(
         offset = result.skeletons_found
         result.skeletons_found += len(batch)
         t0 = time.perf_counter()
-        scores = scorer.score(problem, batch)
+        estimates = estimate(scorer, problem, batch)
+        scores = estimates.scores
         result.scoring_seconds += time.perf_counter() - t0
-        for index in select(scores, rule):
+        for index in select(scores, rule, estimates.costs):
             if out_of_time():
                 break
             skeleton = batch[index]

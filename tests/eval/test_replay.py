@@ -8,13 +8,13 @@ from pigi_sapien.data.store import open_dataset
 from pigi_sapien.eval.replay import (
     ProblemEffort,
     RecordedSkeleton,
-    accept_scores,
     baseline_scores,
     cheapest_feasible_scores,
     first_feasible_scores,
     replay_order,
     replay_scores,
 )
+from pigi_sapien.planning.scorers import accept_scores
 
 REPO = Path(__file__).resolve().parents[2]
 TEST_SET = REPO / "datasets" / "two_fridge_pick" / "test"
@@ -56,6 +56,20 @@ def test_a_scored_order_follows_the_planners_selection_rule() -> None:
     binary = replay_scores(EFFORT, accept_scores([0.1, 0.2, 0.3, 0.7, 0.9], 0.5), "paper")
     assert binary.choice == 3 and binary.refined == 1  # PIGI-0/1: accepted ones in ascending length
     assert replay_order(EFFORT, []).refined == 0
+
+
+def test_the_cost_rule_weighs_probability_against_expected_cost() -> None:
+    """Near-saturated scores no longer decide alone: 0.99 at 8 actions goes after 0.95 at 6 (0.99/8 <
+    0.95/6). With predicted costs, two unlikely skeletons that are refuted in milliseconds are worth trying
+    first, and the 8-action one expected to cost 1 s goes before the 6-action one expected to cost 3 s."""
+    scores = [0.05, 0.05, 0.3, 0.95, 0.99]
+    by_length = replay_scores(EFFORT, scores, "cost")
+    assert by_length.choice == 3 and by_length.refined == 1 and by_length.plan_length == 6
+    by_cost = replay_scores(EFFORT, scores, "cost", [0.01, 0.02, 9.0, 3.0, 1.0])
+    assert by_cost.choice == 4 and by_cost.refined == 3 and by_cost.seconds == pytest.approx(1.03)
+    assert replay_scores(EFFORT, baseline_scores(EFFORT), "cost") == replay_scores(
+        EFFORT, baseline_scores(EFFORT), "paper"
+    )  # every score 1: ascending length, Baseline's order either way
 
 
 @pytest.mark.skipif(not TEST_SET.is_dir(), reason="the committed two_fridge_pick test set is not here")

@@ -1,10 +1,20 @@
+from dataclasses import replace
+
 import numpy as np
 import torch
 
 from pigi_sapien.domain.terms import Skeleton
 from pigi_sapien.learning.batch import ProblemInputs
 from pigi_sapien.learning.settings import ModelSettings, TrainSettings
-from pigi_sapien.learning.train import TrainingProblem, _examples, predict, prior_threshold, split_problems, train
+from pigi_sapien.learning.train import (
+    TrainingProblem,
+    _examples,
+    predict,
+    predict_estimates,
+    prior_threshold,
+    split_problems,
+    train,
+)
 from tests.learning.helpers import inputs, problem, skeletons
 
 SETTINGS = ModelSettings(objects="name", text="onehot", width=32, feedforward=64, dropout=0.0)
@@ -107,7 +117,31 @@ def test_doubtful_zeros_are_left_out_of_training_unless_asked_for() -> None:
     p = problem()
     found = skeletons(p)[:4]
     labelled = TrainingProblem(inputs(p), tuple(found), (1, 0, 0, 0), ("bound", "refuted", "budget", "uncertain"))
-    assert [y for *_, y in _examples([labelled], doubtful=True)] == [1, 0, 0, 0]
+    assert [y for _, _, y, _ in _examples([labelled], doubtful=True)] == [1, 0, 0, 0]
     kept = _examples([labelled], doubtful=False)
-    assert [s for _, s, _ in kept] == found[:2]
-    assert not TrainSettings().train_on_doubtful
+    assert [s for _, s, _, _ in kept] == found[:2]
+    # Since the cost head a budget failure is a failure to the planner too: trained on by default.
+    assert TrainSettings().train_on_doubtful
+
+
+def test_the_cost_head_learns_which_skeletons_are_expensive_to_refine() -> None:
+    """Recorded seconds that grow with the skeleton (0.01 s for those without a pull, 2 s with one): the
+    trained head ranks them so, and the feasibility head still learns its labels. Without recorded
+    seconds (an old dataset) the head has no target and training still runs."""
+    problems = [
+        TrainingProblem(p.inputs, p.skeletons, p.labels, seconds=tuple(2.0 if y else 0.01 for y in p.labels))
+        for p in tiny()
+    ]
+    settings = TrainSettings(epochs=60, batch=4, learning_rate=1e-3, validation=0.0, patience=60, threads=1)
+    result = train(problems, SETTINGS, settings, None, progress=False)
+    items = [(p.inputs, s) for p in problems for s in p.skeletons]
+    labels = np.array([y for p in problems for y in p.labels])
+    probabilities, costs = predict_estimates(result.model, items)
+    assert costs is not None and result.history[-1]["cost_error"] < 0.5
+    assert np.all((probabilities > 0.5) == (labels == 1))
+    assert costs[labels == 1].min() > 5 * costs[labels == 0].max()
+    assert np.allclose(costs[labels == 1], 2.01, rtol=0.5) and result.validation.accuracy == 1.0
+    unknown = train(tiny(), SETTINGS, replace(settings, epochs=2), None, progress=False)
+    assert unknown.history[-1]["cost_error"] is None and len(unknown.history) == 2
+    without = train(problems, replace(SETTINGS, cost_head=False), replace(settings, epochs=2), None, progress=False)
+    assert predict_estimates(without.model, items)[1] is None and "cost_error" not in without.history[-1]

@@ -1,7 +1,7 @@
 import pytest
 
 from pigi_sapien.domain.terms import Action, Skeleton
-from pigi_sapien.planning.scorers import BaselineScorer, OracleScorer, select
+from pigi_sapien.planning.scorers import BaselineScorer, Estimates, OracleScorer, estimate, select
 from tests.domain.builders import one_door_problem
 
 
@@ -32,3 +32,36 @@ def test_baseline_and_oracle() -> None:
     )
     assert BaselineScorer().score(problem, [a, b]) == [1.0, 1.0]
     assert OracleScorer(frozenset({b.tuples})).score(problem, [a, b]) == [0.0, 1.0]
+
+
+@pytest.mark.parametrize(
+    ("scores", "costs", "expected"),
+    [
+        ([0.9, 0.99], [6.0, 12.0], [0, 1]),  # 0.15 per action against 0.0825: the short plan first
+        ([0.9, 0.5], [6.0, 1.0], [1, 0]),  # an unsure skeleton that is cheap to try goes first
+        ([1.0, 1.0, 1.0], [4.0, 4.0, 6.0], [0, 1, 2]),  # Baseline: ascending cost, ties in batch order
+        ([0.3, 0.0, 0.2], [1.0, 0.1, 1.0], [0, 2]),  # a zero is never refined, however cheap
+    ],
+)
+def test_the_cost_rule_orders_by_probability_over_cost(
+    scores: list[float], costs: list[float], expected: list[int]
+) -> None:
+    assert select(scores, "cost", costs) == expected
+
+
+def test_the_cost_rule_needs_a_cost_per_score() -> None:
+    with pytest.raises(ValueError, match="one expected cost per score"):
+        select([0.5, 0.6], "cost")
+    with pytest.raises(ValueError, match="one expected cost per score"):
+        select([0.5, 0.6], "cost", [1.0])
+
+
+def test_a_scorer_without_costs_is_estimated_by_plan_length() -> None:
+    problem = one_door_problem()
+    a = Skeleton(
+        (Action("move", (), ("q0", "?q1")), Action("pick", ("tomato1", "fridge1:space1"), ("p0", "?q1", "?g1", "?t1")))
+    )
+    b = Skeleton(
+        (*a.actions[:1], Action("pull_open", ("fridge1:door1",), ("a0", "?a1", "?q1", "?g1", "?t1")), *a.actions)
+    )
+    assert estimate(BaselineScorer(), problem, [a, b]) == Estimates([1.0, 1.0], [2.0, 4.0])

@@ -76,7 +76,7 @@ def test_skipped_counts_only_unrefined_skeletons_found_before_the_solution() -> 
         seen.append(s)
         return ("bound", "") if s == target else (None, "no IK")
 
-    result = batch_sorted_tamp(problem, _LaterFirst(), refine, k=3, timeout=10)  # type: ignore[arg-type]
+    result = batch_sorted_tamp(problem, _LaterFirst(), refine, k=3, timeout=10, rule="paper")  # type: ignore[arg-type]
     assert result.status == "solved" and result.batches == 2
     assert seen == [order[2], order[1], order[0], order[5], order[4]]
     assert [a.rank for a in result.attempts] == [2, 1, 0, 5, 4]
