@@ -22,14 +22,19 @@ def test_threshold_rules(scores: list[float], rule: str, expected: list[int]) ->
     assert select(scores, rule) == expected  # type: ignore[arg-type]
 
 
-def test_baseline_and_oracle() -> None:
-    problem = one_door_problem()
+def _pick_and_pull_then_pick() -> tuple[Skeleton, Skeleton]:
     a = Skeleton(
         (Action("move", (), ("q0", "?q1")), Action("pick", ("tomato1", "fridge1:space1"), ("p0", "?q1", "?g1", "?t1")))
     )
     b = Skeleton(
         (*a.actions[:1], Action("pull_open", ("fridge1:door1",), ("a0", "?a1", "?q1", "?g1", "?t1")), *a.actions)
     )
+    return a, b
+
+
+def test_baseline_and_oracle() -> None:
+    problem = one_door_problem()
+    a, b = _pick_and_pull_then_pick()
     assert BaselineScorer().score(problem, [a, b]) == [1.0, 1.0]
     assert OracleScorer(frozenset({b.tuples})).score(problem, [a, b]) == [0.0, 1.0]
 
@@ -58,10 +63,5 @@ def test_the_cost_rule_needs_a_cost_per_score() -> None:
 
 def test_a_scorer_without_costs_is_estimated_by_plan_length() -> None:
     problem = one_door_problem()
-    a = Skeleton(
-        (Action("move", (), ("q0", "?q1")), Action("pick", ("tomato1", "fridge1:space1"), ("p0", "?q1", "?g1", "?t1")))
-    )
-    b = Skeleton(
-        (*a.actions[:1], Action("pull_open", ("fridge1:door1",), ("a0", "?a1", "?q1", "?g1", "?t1")), *a.actions)
-    )
+    a, b = _pick_and_pull_then_pick()
     assert estimate(BaselineScorer(), problem, [a, b]) == Estimates([1.0, 1.0], [2.0, 4.0])
