@@ -12,6 +12,7 @@ The local pool uses spawn (SAPIEN and torch are not fork-safe), ignores Ctrl-C i
 handles it) and ties each worker's life to the parent's; on any exit the pool is stopped and freed.
 """
 
+import contextlib
 import ctypes
 import gc
 import logging
@@ -35,19 +36,30 @@ class Worker(Protocol):
     def run(self, item: Any) -> Any: ...
 
 
-_worker: Worker | None = None
-
-
-def _init_local(factory: type[Worker], args: tuple[Any, ...]) -> None:
-    global _worker
+def _worker_main(connection: Any, factory: type[Worker], args: tuple[Any, ...]) -> None:
+    """A local worker process: make the worker, then do each (index, item) the parent sends until None."""
     _die_with_parent()
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
-    _worker = factory(*args)
+    try:
+        worker = factory(*args)
+        while (job := connection.recv()) is not None:
+            index, item = job
+            try:
+                outcome: tuple[str, int, Any] = ("done", index, worker.run(item))
+            except Exception as exc:  # the parent raises it, as the item's result
+                outcome = ("failed", index, exc)
+            _release_memory()
+            connection.send(outcome)
+    except (EOFError, OSError, KeyboardInterrupt):  # the parent is gone or stopping us
+        pass
 
 
-def _run_local(item: Any) -> Any:
-    assert _worker is not None
-    return _worker.run(item)
+def _release_memory() -> None:
+    """Hand freed heap back to the kernel after an item: a large transient (a long search) would otherwise
+    stay in the worker's resident memory for the rest of the run."""
+    gc.collect()
+    with contextlib.suppress(OSError, AttributeError):  # not glibc
+        ctypes.CDLL(None).malloc_trim(0)
 
 
 def _die_with_parent() -> None:
@@ -78,36 +90,109 @@ def run_jobs(
     return _ray(factory, args, items, workers, address, ordered)
 
 
+# A worker that dies (killed by the kernel for memory, a crash in native code) takes its item with it:
+# each worker has its own pipe, so the item it had is known and goes to a new worker, at most this many
+# times in a run before the run stops with one line (multiprocessing's pool would wait for it forever,
+# and could not be stopped either: a worker killed inside its queue leaves the queue's lock held).
+RESTARTS = 2
+
+
+class WorkerDied(PigiError):
+    """A worker process died more often than `RESTARTS` allows."""
+
+
 def _local(
     factory: type[Worker], args: tuple[Any, ...], items: Sequence[Any], workers: int, ordered: bool
 ) -> Iterator[Any]:
     import multiprocessing
+    from multiprocessing.connection import wait
 
     context = multiprocessing.get_context("spawn")
-    pool = context.Pool(min(workers, len(items)), _init_local, (factory, args), maxtasksperchild=None)
-    results = (pool.imap if ordered else pool.imap_unordered)(_run_local, items)
+    todo = list(enumerate(items))[::-1]  # popped from the end: in item order
+    busy: dict[Any, tuple[Any, tuple[int, Any] | None]] = {}  # process sentinel -> (its pipe, its job)
+    processes: dict[Any, Any] = {}  # process sentinel -> process
+    finished: dict[int, Any] = {}  # ordered: results waiting for an earlier item
+    following = 0  # ordered: the next index to yield
+    deaths: list[str] = []
+
+    def start() -> None:
+        mine, theirs = context.Pipe()
+        process = context.Process(target=_worker_main, args=(theirs, factory, args), daemon=True)
+        process.start()
+        theirs.close()
+        processes[process.sentinel] = process
+        busy[process.sentinel] = (mine, None)
+
+    def hand_out(sentinel: Any) -> None:
+        pipe, _ = busy[sentinel]
+        job = todo.pop() if todo else None
+        busy[sentinel] = (pipe, job)
+        if job is not None:
+            pipe.send(job)
+
     try:
-        while True:  # not `yield from` / `for`: their iterator would stay referenced until after `finally`
-            try:
-                outcome = next(results)
-            except StopIteration:
-                return
-            yield outcome
-    except BaseException as exc:
-        # A Ctrl-C raised inside the pool's iterator holds its frame (in the traceback, and in the IndexError
-        # it interrupted, as __context__), and so the pool: drop both, so that the pool is freed below.
-        exc.__traceback__ = None
-        exc.__context__ = None
-        raise
+        for _ in range(min(workers, len(items))):
+            start()
+        for sentinel in list(busy):
+            hand_out(sentinel)
+        while any(job is not None for _, job in busy.values()):
+            ready = wait([pipe for pipe, job in busy.values() if job is not None] + list(busy))
+            for sentinel, (pipe, job) in list(busy.items()):
+                if job is None:
+                    continue
+                received = None
+                if pipe in ready and pipe.poll():
+                    with contextlib.suppress(EOFError, OSError):  # none: its end closed, it died
+                        received = pipe.recv()
+                if received is not None:
+                    status, index, outcome = received
+                    if status == "failed":
+                        raise outcome
+                    hand_out(sentinel)
+                    if not ordered:
+                        yield outcome
+                        continue
+                    finished[index] = outcome
+                    while following in finished:
+                        yield finished.pop(following)
+                        following += 1
+                elif sentinel in ready or pipe in ready:  # it died with its job: the job goes to a new worker
+                    processes[sentinel].join()
+                    deaths.append(_exit_name(processes[sentinel].exitcode))
+                    if len(deaths) > RESTARTS:
+                        raise WorkerDied(
+                            f"a worker process died {len(deaths)} times ({', '.join(deaths)}; out of memory?); "
+                            f"{len(todo) + sum(j is not None for _, j in busy.values())} items were not done: "
+                            "what finished is kept, so the same command resumes"
+                        )
+                    log.warning("a worker process died (%s); a new one takes its item", deaths[-1])
+                    pipe.close()
+                    del busy[sentinel], processes[sentinel]
+                    todo.append(job)
+                    start()
+                    hand_out(next(reversed(busy)))
     finally:
-        # Stop the workers and free the pool's queues now, so that their semaphores are released before
-        # pigi exits (pigi leaves by os._exit on Ctrl-C; otherwise multiprocessing's resource tracker
-        # warns about leaked semaphores after pigi's last line).
-        with signals_deferred():  # a second Ctrl-C does not cut the pool's shutdown short
-            pool.terminate()
-            pool.join()
-            del results, pool
-            gc.collect()
+        # Stop every worker now (each would also die with pigi), closing the pipes: no semaphores or
+        # queues are left for multiprocessing's resource tracker to warn about after pigi's last line.
+        with signals_deferred():  # a second Ctrl-C does not cut the shutdown short
+            for pipe, _ in busy.values():
+                with contextlib.suppress(OSError):
+                    pipe.send(None)
+                pipe.close()
+            for process in processes.values():
+                process.join(timeout=1.0)
+                if process.is_alive():
+                    process.kill()
+                    process.join()
+
+
+def _exit_name(code: int | None) -> str:
+    if code is not None and code < 0:
+        try:
+            return f"killed by {signal.Signals(-code).name}"
+        except ValueError:
+            return f"killed by signal {-code}"
+    return f"exit status {code}"
 
 
 def _ray(

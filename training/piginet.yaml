@@ -17,7 +17,7 @@ model:
   readout: last_action # last_action | first (the paper's first position)
   places: true         # crops' places in the picture
   parents: true        # parts carry their fridge's identity
-  cost_head: true      # also predict the log seconds of refining each skeleton (the planner's cost)
+  cost_head: true      # also predict the log binder samples of refining each skeleton (the planner's cost)
 training:
   epochs: 30
   batch: 64
@@ -29,4 +29,4 @@ training:
   views: 4
   threads: 2
   train_on_doubtful: true   # the 0 labels refinement gave up on for budget: failures to the planner too
-  cost_weight: 0.25         # BCE + cost_weight * squared error of the log seconds
+  cost_weight: 0.25         # BCE + cost_weight * squared error of the log cost

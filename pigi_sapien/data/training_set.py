@@ -55,10 +55,10 @@ def load_training_problems(
             labels = tuple(label.label for label in record.labels)
             plans = tuple(label.skeleton for label in record.labels)
             certainties = tuple(label.certainty for label in record.labels)
-            # The refinement time of each skeleton (the cost head's target), where the record has it.
-            recorded = record.run.get("skeleton_seconds", [])
-            seconds = tuple(float(t) for t in recorded) if len(recorded) == len(labels) else ()
-            out.append(TrainingProblem(inputs, plans, labels, certainties, seconds))
+            # What refining each skeleton cost (the cost head's target): its binder samples, remembered
+            # prefixes included, so not the discount a prefix bound earlier in Baseline's order gave it.
+            costs = tuple(float(label.samples) for label in record.labels)
+            out.append(TrainingProblem(inputs, plans, labels, certainties, costs))
             positives += sum(labels)
             skeletons += len(labels)
         infos.append(

@@ -72,8 +72,8 @@ def write_card(checkpoint: Path, info: dict[str, Any]) -> Path:
     kept = info["history"][info["best_epoch"] - 1] if info.get("history") else {}
     cost = kept.get("cost_error")
     cost_line = (
-        f"\nCost head: validation error of the predicted log seconds of refinement {cost:.3f} (RMSE; a factor of "
-        f"{math.exp(cost):.2f}) at the kept epoch; the planner orders by probability over this cost.\n"
+        f"\nCost head: validation error of the predicted log binder samples of refinement {cost:.3f} (RMSE; a "
+        f"factor of {math.exp(cost):.2f}) at the kept epoch; the planner orders by probability over this cost.\n"
         if cost is not None
         else ""
     )
@@ -129,7 +129,7 @@ def write_curves(checkpoint: Path, history: list[dict[str, Any]], best_epoch: in
     left.plot(epochs, [h["train_loss"] for h in history], label="train loss (weighted BCE + cost)")
     left.plot(epochs, [h["loss"] for h in history], label="validation loss (BCE)")
     if any(h.get("cost_error") is not None for h in history):
-        left.plot(epochs, [h.get("cost_error") for h in history], label="validation cost error (log s)")
+        left.plot(epochs, [h.get("cost_error") for h in history], label="validation cost error (log samples)")
     left.set_xlabel("epoch")
     left.legend()
     for key in ("accuracy", "auroc", "f1"):

@@ -6,8 +6,8 @@ another shared by all initial tokens. A Transformer encoder reads plan, goal, in
 full attention, except that an action cannot attend to later actions; the first position's output
 through Linear and Sigmoid is the probability that the skeleton can be refined (`readout: last_action`
 reads the last action's output instead, which the mask lets see the whole plan). A second Linear on the
-same output (`cost_head`) predicts the log seconds refining the skeleton takes, bound or not: the planner
-orders by probability over expected cost (`planning.scorers.select`).
+same output (`cost_head`) predicts the log of the binder samples refining the skeleton draws, bound or not:
+the planner orders by probability over expected cost (`planning.scorers.select`).
 """
 
 import torch
@@ -70,7 +70,7 @@ class PIGINet(nn.Module):
         )
         self.encoder = nn.TransformerEncoder(layer, settings.layers, enable_nested_tensor=False)
         self.head = nn.Linear(width, 1)
-        # What refining the skeleton costs: log seconds, whatever the outcome (`ModelSettings.cost_head`).
+        # What refining the skeleton costs: log binder samples, whatever the outcome (`ModelSettings.cost_head`).
         self.cost = nn.Linear(width, 1) if settings.cost_head else None
         # Embedding tables start small, like the learned positions: N(0, 1) rows would be ~sqrt(width) long
         # and drown the crop, value and word embeddings they are added to.
@@ -113,7 +113,7 @@ class PIGINet(nn.Module):
         return self.head(self.readout(batch)).squeeze(-1)
 
     def outputs(self, batch: Batch) -> tuple[torch.Tensor, torch.Tensor | None]:
-        """Logits (B,) and, with a cost head, the predicted log seconds of refining each skeleton (B,)."""
+        """Logits (B,) and, with a cost head, the predicted log cost of refining each skeleton (B,)."""
         read = self.readout(batch)
         cost = self.cost(read).squeeze(-1) if self.cost is not None else None
         return self.head(read).squeeze(-1), cost
@@ -147,8 +147,8 @@ class PIGINet(nn.Module):
 
     @torch.no_grad()
     def estimates(self, batch: Batch) -> tuple[torch.Tensor, torch.Tensor | None]:
-        """Feasibility probabilities (B,) and, with a cost head, the expected refinement cost (B,): seconds
-        plus `train.COST_FLOOR` (the head predicts the log of that sum), so always positive."""
+        """Feasibility probabilities (B,) and, with a cost head, the expected refinement cost (B,): binder
+        samples plus `train.COST_FLOOR` (the head predicts the log of that sum), so always positive."""
         was = self.training
         self.eval()
         try:

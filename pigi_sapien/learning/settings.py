@@ -65,8 +65,10 @@ class ModelSettings:
     # With identities (`objects: name|both`): a part's embedding (a door, a compartment) also carries its
     # parent's identity (its fridge), which `IsJoint`/`IsSpaceOf` state anyway, so parts of one fridge match.
     parents: bool = True
-    # A second output: the log seconds refining a skeleton takes (bound, refuted or out of budget), trained
-    # on the datasets' recorded refinement times, so that the planner can order by probability over cost.
+    # A second output: the log of the binder samples refining a skeleton draws (bound, refuted or out of
+    # budget; remembered prefixes counted, so a cost from scratch), trained on the datasets' labels, so that
+    # the planner can order by probability over cost. (Recorded seconds were tried first: labelled in
+    # Baseline's order with shared prefixes remembered, they made long skeletons look cheap.)
     # Checkpoints saved before it have none (`checkpoint.load_checkpoint`).
     cost_head: bool = True
 
@@ -125,7 +127,7 @@ class TrainSettings:
     # with that budget, one that fails, and the most expensive kind (92% of PIGI's false-positive time in the
     # replay of the test sets, issue 31): a model that never saw them scored them 0.99.
     train_on_doubtful: bool = True
-    # The cost head's loss weight: BCE + cost_weight * squared error of the log seconds (`cost_head`).
+    # The cost head's loss weight: BCE + cost_weight * squared error of the log cost (`cost_head`).
     cost_weight: float = 0.25
 
     def __post_init__(self) -> None:

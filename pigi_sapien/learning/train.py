@@ -38,7 +38,10 @@ class TrainingProblem:
     skeletons: tuple[Skeleton, ...]
     labels: tuple[int, ...]
     certainties: tuple[str, ...] = ()  # per skeleton, as the dataset records it ("bound", "refuted", ...)
-    seconds: tuple[float, ...] = ()  # per skeleton, its recorded refinement time (the cost head's target)
+    # Per skeleton, what refining it cost: the binder samples drawn, remembered prefixes included (so a cost
+    # from scratch, whatever order the dataset was labelled in, and the same on any machine): the cost head's
+    # target.
+    costs: tuple[float, ...] = ()
 
 
 @dataclass
@@ -80,23 +83,23 @@ def split_problems(
     return [problems[i] for i in training], [problems[i] for i in validation]
 
 
-Example = tuple[ProblemInputs, Skeleton, int, float]  # inputs, skeleton, label, refinement seconds (nan: unknown)
-COST_FLOOR = 0.01  # seconds added before the log: a refutation in microseconds costs about what one in 10 ms does
+Example = tuple[ProblemInputs, Skeleton, int, float]  # inputs, skeleton, label, refinement cost (nan: unknown)
+COST_FLOOR = 1.0  # samples added before the log: a refutation before any sample (a shut door) is not free
 
 
 def _examples(problems: Sequence[TrainingProblem], doubtful: bool = True) -> list[Example]:
-    """Every (inputs, skeleton, label, seconds); without `doubtful`, not the labels `DOUBTFUL` names."""
+    """Every (inputs, skeleton, label, cost); without `doubtful`, not the labels `DOUBTFUL` names."""
     return [
         (p.inputs, s, y, t)
         for p in problems
-        for s, y, c, t in zip(p.skeletons, p.labels, _certainties(p), _seconds(p), strict=True)
+        for s, y, c, t in zip(p.skeletons, p.labels, _certainties(p), _costs(p), strict=True)
         if doubtful or c not in DOUBTFUL
     ]
 
 
-def log_cost(seconds: Sequence[float]) -> torch.Tensor:
-    """The cost head's target: log(seconds + COST_FLOOR); nan where the time is unknown."""
-    return torch.log(torch.tensor(list(seconds), dtype=torch.float32) + COST_FLOOR)
+def log_cost(costs: Sequence[float]) -> torch.Tensor:
+    """The cost head's target: log(samples + COST_FLOOR); nan where the cost is unknown."""
+    return torch.log(torch.tensor(list(costs), dtype=torch.float32) + COST_FLOOR)
 
 
 def predict(model: PIGINet, items: Sequence[tuple[ProblemInputs, Skeleton]], batch: int = 256) -> np.ndarray:
@@ -107,7 +110,7 @@ def predict(model: PIGINet, items: Sequence[tuple[ProblemInputs, Skeleton]], bat
 def predict_estimates(
     model: PIGINet, items: Sequence[tuple[ProblemInputs, Skeleton]], batch: int = 256
 ) -> tuple[np.ndarray, np.ndarray | None]:
-    """Feasibility probabilities and, with a cost head, expected refinement seconds (None without one)."""
+    """Feasibility probabilities and, with a cost head, expected refinement costs (None without one)."""
     probabilities, costs = [], []
     for start in range(0, len(items), batch):
         encoded = encode_batch(items[start : start + batch], model.settings, model.image_size)
@@ -249,19 +252,19 @@ def _final_metrics(
     )
 
 
-def cost_error(costs: np.ndarray, seconds: Sequence[float]) -> float | None:
-    """Root mean squared error of the predicted log seconds, over the skeletons whose time is known."""
-    target = log_cost(seconds).numpy()
+def cost_error(predicted: np.ndarray, costs: Sequence[float]) -> float | None:
+    """Root mean squared error of the predicted log cost, over the skeletons whose cost is known."""
+    target = log_cost(costs).numpy()
     known = ~np.isnan(target)
     if not known.any():
         return None
-    return float(np.sqrt(np.mean((np.log(costs[known]) - target[known]) ** 2)))
+    return float(np.sqrt(np.mean((np.log(predicted[known]) - target[known]) ** 2)))
 
 
-def _seconds(problem: TrainingProblem) -> tuple[float, ...]:
-    """Per skeleton, its recorded refinement seconds; nan throughout where the record has none."""
-    if len(problem.seconds) == len(problem.labels):
-        return problem.seconds
+def _costs(problem: TrainingProblem) -> tuple[float, ...]:
+    """Per skeleton, its recorded refinement cost; nan throughout where the problem gives none."""
+    if len(problem.costs) == len(problem.labels):
+        return problem.costs
     return (float("nan"),) * len(problem.labels)
 
 

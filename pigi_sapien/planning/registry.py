@@ -43,4 +43,5 @@ class PlannerDefaults:
     skeleton_seconds: float = 40.0  # refinement time cap per skeleton (a safety net)
     skeleton_samples: int = 150  # binder samples per skeleton
     max_length: int = 30  # longest skeleton, in actions
+    max_skeletons: int = 100_000  # skeletons searched per problem at most (bounds the search's memory)
     accept: float = 0.5  # PIGI-0/1's threshold

@@ -70,7 +70,7 @@ class OracleScorer:
 
 @runtime_checkable
 class CostScorer(Protocol):
-    """A scorer that also predicts what refining each skeleton costs (its expected seconds, bound or not)."""
+    """A scorer that also predicts what refining each skeleton costs (e.g. its binder samples, bound or not)."""
 
     @property
     def name(self) -> str: ...
@@ -83,7 +83,7 @@ class CostScorer(Protocol):
 @dataclass(frozen=True)
 class Estimates:
     scores: list[float]  # feasibility, as `Scorer.score`
-    costs: list[float]  # expected refinement cost, in any unit shared by the batch (seconds, or actions)
+    costs: list[float]  # expected refinement cost, in any unit shared by the batch (samples, actions)
 
 
 def estimate(scorer: Scorer, problem: Problem, skeletons: Sequence[Skeleton]) -> Estimates:

@@ -12,10 +12,12 @@ from typing import Generic, TypeVar
 from pigi_sapien.domain.problem import Problem
 from pigi_sapien.domain.terms import Skeleton
 from pigi_sapien.planning.forbid_search import ForbidSearch
+from pigi_sapien.planning.registry import PlannerDefaults
 from pigi_sapien.planning.scorers import Scorer, ThresholdRule, estimate, select
 
 log = logging.getLogger(__name__)
 Plan = TypeVar("Plan")
+_DEFAULTS = PlannerDefaults()
 
 
 @dataclass
@@ -37,7 +39,7 @@ class TampResult(Generic[Plan]):
     search_seconds: float = 0.0
     scoring_seconds: float = 0.0
     refine_seconds: float = 0.0
-    status: str = ""  # "solved", "timeout", "exhausted"
+    status: str = ""  # "solved", "timeout", "exhausted", "skeleton limit"
     solution_rank: int | None = None  # the bound skeleton's place in FORBID-SEARCH order (0: the first found)
 
     @property
@@ -68,15 +70,19 @@ def batch_sorted_tamp(
     problem: Problem,
     scorer: Scorer,
     refine: RefineFn[Plan],
-    k: int = 100,
-    timeout: float = 300.0,
-    rule: ThresholdRule = "cost",
-    max_length: int = 30,
+    k: int = _DEFAULTS.k,
+    timeout: float = _DEFAULTS.timeout,
+    rule: ThresholdRule = _DEFAULTS.rule,
+    max_length: int = _DEFAULTS.max_length,
+    max_skeletons: int = _DEFAULTS.max_skeletons,
 ) -> TampResult[Plan]:
-    """Plan until a skeleton binds, the skeletons run out (up to `max_length`), or `timeout` seconds pass.
+    """Plan until a skeleton binds, the skeletons run out (up to `max_length`), `max_skeletons` have been
+    found, or `timeout` seconds pass.
 
     The timeout is checked before each refinement, and each refinement is told the seconds left so that
-    it stops there too: the whole run ends close to `timeout`.
+    it stops there too: the whole run ends close to `timeout`. `max_skeletons` bounds the search's memory
+    (it remembers every skeleton it returned, about 5 kB each): a scorer that scores every skeleton 0 (an
+    Oracle whose one skeleton failed) would otherwise search millions in the timeout.
     """
     start = time.perf_counter()
     search = ForbidSearch(problem, max_length=max_length)
@@ -90,7 +96,10 @@ def batch_sorted_tamp(
 
     while not out_of_time():
         t0 = time.perf_counter()
-        batch = search.next_batch(k)
+        if result.skeletons_found >= max_skeletons:
+            result.status = "skeleton limit"
+            return result
+        batch = search.next_batch(min(k, max_skeletons - result.skeletons_found))
         result.search_seconds += time.perf_counter() - t0
         if not batch:
             result.status = "exhausted"

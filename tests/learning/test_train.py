@@ -125,11 +125,11 @@ def test_doubtful_zeros_are_left_out_of_training_unless_asked_for() -> None:
 
 
 def test_the_cost_head_learns_which_skeletons_are_expensive_to_refine() -> None:
-    """Recorded seconds that grow with the skeleton (0.01 s for those without a pull, 2 s with one): the
-    trained head ranks them so, and the feasibility head still learns its labels. Without recorded
-    seconds (an old dataset) the head has no target and training still runs."""
+    """Costs that depend on the skeleton (no sample for those without a pull, 40 with one): the trained
+    head ranks them so, and the feasibility head still learns its labels. Without costs the head has no
+    target and training still runs."""
     problems = [
-        TrainingProblem(p.inputs, p.skeletons, p.labels, seconds=tuple(2.0 if y else 0.01 for y in p.labels))
+        TrainingProblem(p.inputs, p.skeletons, p.labels, costs=tuple(40.0 if y else 0.0 for y in p.labels))
         for p in tiny()
     ]
     settings = TrainSettings(epochs=60, batch=4, learning_rate=1e-3, validation=0.0, patience=60, threads=1)
@@ -140,7 +140,7 @@ def test_the_cost_head_learns_which_skeletons_are_expensive_to_refine() -> None:
     assert costs is not None and result.history[-1]["cost_error"] < 0.5
     assert np.all((probabilities > 0.5) == (labels == 1))
     assert costs[labels == 1].min() > 5 * costs[labels == 0].max()
-    assert np.allclose(costs[labels == 1], 2.01, rtol=0.5) and result.validation.accuracy == 1.0
+    assert np.allclose(costs[labels == 1], 41.0, rtol=0.5) and result.validation.accuracy == 1.0
     unknown = train(tiny(), SETTINGS, replace(settings, epochs=2), None, progress=False)
     assert unknown.history[-1]["cost_error"] is None and len(unknown.history) == 2
     without = train(problems, replace(SETTINGS, cost_head=False), replace(settings, epochs=2), None, progress=False)

@@ -84,3 +84,18 @@ def test_skipped_counts_only_unrefined_skeletons_found_before_the_solution() -> 
     refined_before = {a.rank for a in result.attempts if a.rank < 4}
     assert result.skipped == 4 - len(refined_before) == 1  # order[3], never refined
     assert result.false_positives == len(result.attempts) - 1
+
+
+def test_the_skeleton_limit_stops_a_search_that_refines_nothing() -> None:
+    """A scorer that scores every skeleton 0 refines none: the search stops at `max_skeletons` (its memory
+    grows with every skeleton it returns), not at the timeout, and says so."""
+    problem = one_door_problem(cheese=True)
+
+    def refine(s: Skeleton, seconds_left: float) -> tuple[str | None, str]:
+        raise AssertionError("nothing scores above 0")
+
+    nothing = OracleScorer(frozenset())
+    assert len(ForbidSearch(problem).next_batch(11)) == 11  # more than the limit to find
+    result = batch_sorted_tamp(problem, nothing, refine, k=4, timeout=60, max_skeletons=10)
+    assert result.status == "skeleton limit" and result.skeletons_found == 10 and result.batches == 3
+    assert result.plan is None and not result.attempts
