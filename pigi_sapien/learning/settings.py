@@ -125,7 +125,7 @@ class TrainSettings:
     # 0.968 on the certain ones (training/README.md).
     # Since the cost head: true. A skeleton refinement gives up on within the sample budget is, to a planner
     # with that budget, one that fails, and the most expensive kind (92% of PIGI's false-positive time in the
-    # replay of the test sets, issue 31): a model that never saw them scored them 0.99.
+    # replay of the test sets, issue 31): a model that never saw them scored them near 1.
     train_on_doubtful: bool = True
     # The cost head's loss weight: BCE + cost_weight * squared error of the log cost (`cost_head`).
     cost_weight: float = 0.25

@@ -1,0 +1,90 @@
+"""What ranking rules could gain, replayed on the committed test sets with a model's recorded scores: the
+rules `planning.scorers.select` offers, and bounds that use what no planner knows (each skeleton's true
+refinement cost, its true label), so that a ranking idea can be judged against its ceiling before a model
+is trained for it (issue 31).
+
+    .venv/bin/python scripts/ranking_bounds.py eval/results/replay [--model checkpoints/all/piginet.pt]
+
+The folder is a `pigi eval` replay run; its per-problem files keep every model's probabilities. `--model`
+picks one of them (default: each set's task model). Seconds are the recorded refinement seconds, as in
+replay mode (`pigi_sapien/eval/replay.py`, with its bias); means over the problems with a feasible skeleton.
+"""
+
+import argparse
+import json
+import statistics
+from collections import defaultdict
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+from pigi_sapien.config.registry import TASK_SETS, base_task
+from pigi_sapien.data.store import open_dataset
+from pigi_sapien.eval.replay import ProblemEffort, ReplayOutcome, replay_order
+from pigi_sapien.planning.scorers import select
+
+Rule = Callable[[ProblemEffort, list[float], list[int]], list[int]]  # effort, p, samples -> order
+
+
+def _lengths(e: ProblemEffort) -> list[float]:
+    return [float(s.length) for s in e.skeletons]
+
+
+RULES: dict[str, Rule] = {
+    "baseline": lambda e, p, n: list(range(len(e.skeletons))),
+    "p (paper)": lambda e, p, n: select(p, "paper"),
+    "p / length": lambda e, p, n: select(p, "cost", _lengths(e)),
+    # Bounds: a perfect cost model (the recorded samples, or seconds) with the model's p; a perfect
+    # classifier with length as cost (the first-feasible oracle, as Baseline's order).
+    "p / true samples": lambda e, p, n: select(p, "cost", [x + 1.0 for x in n]),
+    "p / true seconds": lambda e, p, n: select(p, "cost", [s.seconds + 0.01 for s in e.skeletons]),
+    "true p / length": lambda e, p, n: select([float(s.feasible) for s in e.skeletons], "cost", _lengths(e)),
+}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("folder", type=Path, help="a pigi eval replay folder")
+    parser.add_argument("--model", default=None, help="the model whose probabilities to use (default: the task's)")
+    args = parser.parse_args()
+    per_set: dict[str, dict[str, list[ReplayOutcome]]] = defaultdict(lambda: defaultdict(list))
+    for set_dir in sorted((args.folder / "problems").iterdir()):
+        name = set_dir.name
+        folder = open_dataset(TASK_SETS[name].test_set)
+        model = args.model or f"checkpoints/{base_task(TASK_SETS[name].task)}/piginet.pt"
+        for path in sorted(set_dir.glob("*.json")):
+            record = folder.read(int(path.stem))
+            effort = ProblemEffort.of(record)
+            if not effort.solvable:
+                continue
+            p = json.loads(path.read_text())["probabilities"][model]
+            samples = [label.samples for label in record.labels]
+            for rule, order in RULES.items():
+                per_set[name][rule].append(replay_order(effort, order(effort, p, samples)))
+    _table(per_set)
+
+
+def _table(per_set: dict[str, dict[str, list[ReplayOutcome]]]) -> None:
+    names = list(RULES)
+    print(f"{'test set':30s}" + "".join(f"{n:>18s}" for n in names))
+    pooled: dict[str, list[ReplayOutcome]] = defaultdict(list)
+    for name, rules in per_set.items():
+        base = _mean([o.seconds for o in rules["baseline"]])
+        print(f"{name:30s}" + "".join(f"{_mean([o.seconds for o in rules[n]]) / base:17.2f}x" for n in names))
+        for n in names:
+            pooled[n] += rules[n]
+    base = _mean([o.seconds for o in pooled["baseline"]])
+    first = _mean([o.seconds for o in pooled["true p / length"]])
+    means = {n: _mean([o.seconds for o in pooled[n]]) for n in names}
+    print(f"{'all: mean s':30s}" + "".join(f"{means[n]:18.2f}" for n in names))
+    print(f"{'all: / Baseline':30s}" + "".join(f"{means[n] / base:17.2f}x" for n in names))
+    print(f"{'all: / first-feasible oracle':30s}" + "".join(f"{means[n] / first:17.2f}x" for n in names))
+    lengths = {n: _mean([o.plan_length or 0 for o in pooled[n]]) for n in names}
+    print(f"{'all: plan length':30s}" + "".join(f"{lengths[n]:18.2f}" for n in names))
+
+
+def _mean(values: Sequence[float]) -> float:
+    return statistics.mean(values) if values else float("nan")
+
+
+if __name__ == "__main__":
+    main()
