@@ -23,7 +23,6 @@ from pigi_sapien.eval.replay import (
 )
 from pigi_sapien.eval.rows import Row, replay_row
 from pigi_sapien.eval.spec import Experiment, Variant, checkpoint_path, repo_relative
-from pigi_sapien.learning.scorer import PigiScorer
 from pigi_sapien.planning.registry import PlannerDefaults
 
 Job = tuple[str, int]  # (task set, seed)
@@ -37,8 +36,8 @@ class ReplayWorker:
         torch.set_num_threads(threads)
         self.experiment = Experiment.model_validate(experiment)
         self._folders: dict[str, DatasetFolder] = {}
-        # This problem's model outputs by checkpoint: PIGI and PIGI-0/1 of one model share a forward pass.
-        self._predictions: dict[int, dict[str, tuple[np.ndarray, np.ndarray | None]]] = {}
+        # The current problem's model outputs by checkpoint: PIGI and PIGI-0/1 of one model share a forward pass.
+        self._predictions: dict[str, tuple[np.ndarray, np.ndarray | None]] = {}
 
     def folder(self, set_name: str) -> DatasetFolder:
         if set_name not in self._folders:
@@ -86,12 +85,14 @@ class ReplayWorker:
         path = checkpoint_path(variant, record.task)
         assert path is not None
         key = repo_relative(path)  # results name a shipped model as the repository does, on any machine
-        if key not in self._predictions.get(record.seed, {}):
+        if key not in self._predictions:
             start = time.perf_counter()
-            self._predictions.setdefault(record.seed, {})[key] = _predictions(path, record)
+            self._predictions[key] = _predictions(path, record)
             score_seconds[key] = time.perf_counter() - start
-        p, costs = self._predictions[record.seed][key]
+        p, costs = self._predictions[key]
         probabilities[key] = [float(x) for x in p]
+        from pigi_sapien.learning.scorer import PigiScorer
+
         accept = PlannerDefaults().accept if variant.planner == "pigi01" else None
         estimates = PigiScorer.estimates_of(p, costs, [label.skeleton for label in record.labels], accept)
         return estimates.scores, estimates.costs
@@ -99,6 +100,7 @@ class ReplayWorker:
 
 def _predictions(path: Path, record: ProblemRecord) -> tuple[np.ndarray, np.ndarray | None]:
     from pigi_sapien.data.images import SpecScene
+    from pigi_sapien.learning.scorer import PigiScorer
 
     scorer = PigiScorer.load(path).with_scene(SpecScene(record.spec_json))
     assert isinstance(scorer, PigiScorer)
