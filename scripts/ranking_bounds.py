@@ -3,10 +3,13 @@ rules `planning.scorers.select` offers, and bounds that use what no planner know
 refinement cost, its true label), so that a ranking idea can be judged against its ceiling before a model
 is trained for it (issue 31).
 
-    .venv/bin/python scripts/ranking_bounds.py eval/results/replay [--model checkpoints/all/piginet.pt]
+    .venv/bin/python scripts/ranking_bounds.py eval/results/replay [--model checkpoints/all/piginet.pt] \
+        [--costs outputs/cost2/two_fridge_in/piginet.pt]
 
-The folder is a `pigi eval` replay run; its per-problem files keep every model's probabilities. `--model`
-picks one of them (default: each set's task model). Seconds are the recorded refinement seconds, as in
+The folder is a `pigi eval` replay run; its per-problem files keep every model's probabilities and a cost
+head's expected costs. `--model` picks the probabilities (default: each set's task model); `--costs` adds the
+rule "p / predicted cost" with that model's costs (a problem whose record lacks them is left out of every
+column, so that the columns compare the same problems). Seconds are the recorded refinement seconds, as in
 replay mode (`pigi_sapien/eval/replay.py`, with its bias); means over the problems with a feasible skeleton.
 """
 
@@ -22,7 +25,7 @@ from pigi_sapien.data.store import open_dataset
 from pigi_sapien.eval.replay import ProblemEffort, ReplayOutcome, replay_order
 from pigi_sapien.planning.scorers import select
 
-Rule = Callable[[ProblemEffort, list[float], list[int]], list[int]]  # effort, p, samples -> order
+Rule = Callable[[ProblemEffort, list[float], list[int], list[float]], list[int]]  # effort, p, samples, costs -> order
 
 
 def _lengths(e: ProblemEffort) -> list[float]:
@@ -30,22 +33,26 @@ def _lengths(e: ProblemEffort) -> list[float]:
 
 
 RULES: dict[str, Rule] = {
-    "baseline": lambda e, p, n: list(range(len(e.skeletons))),
-    "p (paper)": lambda e, p, n: select(p, "paper"),
-    "p / length": lambda e, p, n: select(p, "cost", _lengths(e)),
+    "baseline": lambda e, p, n, c: list(range(len(e.skeletons))),
+    "p (paper)": lambda e, p, n, c: select(p, "paper"),
+    "p / length": lambda e, p, n, c: select(p, "cost", _lengths(e)),
     # Bounds: a perfect cost model (the recorded samples, or seconds) with the model's p; a perfect
     # classifier with length as cost (the first-feasible oracle, as Baseline's order).
-    "p / true samples": lambda e, p, n: select(p, "cost", [x + 1.0 for x in n]),
-    "p / true seconds": lambda e, p, n: select(p, "cost", [s.seconds + 0.01 for s in e.skeletons]),
-    "true p / length": lambda e, p, n: select([float(s.feasible) for s in e.skeletons], "cost", _lengths(e)),
+    "p / true samples": lambda e, p, n, c: select(p, "cost", [x + 1.0 for x in n]),
+    "p / true seconds": lambda e, p, n, c: select(p, "cost", [s.seconds + 0.01 for s in e.skeletons]),
+    "true p / length": lambda e, p, n, c: select([float(s.feasible) for s in e.skeletons], "cost", _lengths(e)),
 }
+PREDICTED = "p / predicted cost"
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("folder", type=Path, help="a pigi eval replay folder")
     parser.add_argument("--model", default=None, help="the model whose probabilities to use (default: the task's)")
+    parser.add_argument("--costs", default=None, help="a cost-head model whose recorded costs to rank by too")
     args = parser.parse_args()
+    if args.costs:
+        RULES[PREDICTED] = lambda e, p, n, c: select(p, "cost", c)
     per_set: dict[str, dict[str, list[ReplayOutcome]]] = defaultdict(lambda: defaultdict(list))
     for set_dir in sorted((args.folder / "problems").iterdir()):
         name = set_dir.name
@@ -56,10 +63,14 @@ def main() -> None:
             effort = ProblemEffort.of(record)
             if not effort.solvable:
                 continue
-            p = json.loads(path.read_text())["probabilities"][model]
+            data = json.loads(path.read_text())
+            p = data["probabilities"][model]
+            costs = data.get("costs", {}).get(args.costs, []) if args.costs else _lengths(effort)
+            if not costs:
+                continue
             samples = [label.samples for label in record.labels]
             for rule, order in RULES.items():
-                per_set[name][rule].append(replay_order(effort, order(effort, p, samples)))
+                per_set[name][rule].append(replay_order(effort, order(effort, p, samples, costs)))
     _table(per_set)
 
 

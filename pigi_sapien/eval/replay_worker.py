@@ -1,7 +1,7 @@
 """Replay mode's worker: one test problem, every planner of the experiment, from the recorded labels and
 effort (`eval.replay`). The learned planners score the recorded batch with their model as they would in
 planning (the scene's crops rendered and encoded once, then cached); the probabilities are kept too, for
-the classification metrics of the ablations."""
+the classification metrics of the ablations, and a cost head's expected costs, for `scripts/ranking_bounds.py`."""
 
 import time
 from pathlib import Path
@@ -50,10 +50,11 @@ class ReplayWorker:
         self._predictions = {}
         effort = ProblemEffort.of(record)
         probabilities: dict[str, list[float]] = {}
+        predicted_costs: dict[str, list[float]] = {}
         score_seconds: dict[str, float] = {}
         rows = []
         for variant in self.experiment.planners:
-            scores, costs = self._estimates(variant, record, effort, probabilities, score_seconds)
+            scores, costs = self._estimates(variant, record, effort, probabilities, predicted_costs, score_seconds)
             outcome = replay_scores(effort, scores, self.experiment.rule, costs)
             choice = outcome.choice
             refined = set(_refined(scores, costs, self.experiment.rule, choice))
@@ -63,6 +64,7 @@ class ReplayWorker:
             "labels": [label.label for label in record.labels],
             "certain": [label.certainty in ("bound", "refuted") for label in record.labels],
             "probabilities": probabilities,
+            "costs": predicted_costs,
             "score_seconds": score_seconds,
         }
         return set_name, seed, rows, extra
@@ -73,6 +75,7 @@ class ReplayWorker:
         record: ProblemRecord,
         effort: ProblemEffort,
         probabilities: dict[str, list[float]],
+        predicted_costs: dict[str, list[float]],
         score_seconds: dict[str, float],
     ) -> tuple[list[float], list[float]]:
         """A planner's scores and expected costs for the recorded batch (plan lengths where it predicts none)."""
@@ -91,6 +94,8 @@ class ReplayWorker:
             score_seconds[key] = time.perf_counter() - start
         p, costs = self._predictions[key]
         probabilities[key] = [float(x) for x in p]
+        if costs is not None:
+            predicted_costs[key] = [float(x) for x in costs]
         from pigi_sapien.learning.scorer import PigiScorer
 
         accept = PlannerDefaults().accept if variant.planner == "pigi01" else None
