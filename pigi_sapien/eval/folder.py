@@ -114,6 +114,11 @@ def check_eval_target(raw: str | Path, identity: dict[str, Any]) -> EvalFolder |
     if marker is not None and marker.get("command") == COMMAND:
         folder = open_results(target)
         where = first_difference(folder.identity, identity, "")
+        if where is not None and where.startswith("models."):
+            raise OutputError(
+                f"--out {raw} holds an evaluation made with another version of the model {where[len('models.') :]}; "
+                "choose another folder for this model (or restore that checkpoint to resume it)"
+            )
         if where is not None:
             raise OutputError(
                 f"--out {raw} holds an evaluation of another experiment (field '{where}' differs); "

@@ -6,6 +6,7 @@ Problems go out interleaved across the test sets (the first of each set, then th
 run stopped early still covers every set.
 """
 
+import hashlib
 import logging
 import platform
 import time
@@ -18,7 +19,7 @@ from pigi_sapien.config.registry import TASK_SETS
 from pigi_sapien.data.generate import code_version
 from pigi_sapien.data.store import open_dataset
 from pigi_sapien.eval.folder import GIFS, EvalFolder, write_atomic
-from pigi_sapien.eval.spec import Experiment
+from pigi_sapien.eval.spec import Experiment, checkpoint_path, repo_relative
 from pigi_sapien.jobs import Backend, cpu_count, run_jobs
 
 log = logging.getLogger(__name__)
@@ -36,12 +37,34 @@ def test_problems(experiment: Experiment) -> list[tuple[str, int]]:
 
 
 def identity(experiment: Experiment) -> dict[str, Any]:
-    """What the results depend on, checked when a run resumes: the experiment and the test sets' labels."""
+    """What the results depend on, checked when a run resumes: the experiment, the test sets' labels and
+    the bytes of every model it scores with (a retrained checkpoint at the same path is another run, not
+    one to resume)."""
     digests = {}
     for name in experiment.sets:
         manifest = open_dataset(TASK_SETS[name].test_set).read_manifest()
         digests[name] = manifest.get("label_digest", "")
-    return {"format": FORMAT, "experiment": experiment.model_dump(mode="json"), "test_sets": digests}
+    return {
+        "format": FORMAT,
+        "experiment": experiment.model_dump(mode="json"),
+        "test_sets": digests,
+        "models": model_digests(experiment),
+    }
+
+
+def model_digests(experiment: Experiment) -> dict[str, str]:
+    """Repository-relative checkpoint path -> SHA-256 of its bytes (first 16 digits), for every model the
+    experiment's learned planners score its sets with."""
+    paths = {
+        path
+        for variant in experiment.planners
+        for name in experiment.sets
+        if (path := checkpoint_path(variant, TASK_SETS[name].task)) is not None
+    }
+    return {
+        repo_relative(path): hashlib.sha256(path.read_bytes()).hexdigest()[:16] if path.is_file() else "missing"
+        for path in sorted(paths)
+    }
 
 
 @dataclass
