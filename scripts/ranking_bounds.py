@@ -8,8 +8,9 @@ is trained for it (issue 31).
 
 The folder is a `pigi eval` replay run; its per-problem files keep every model's probabilities and a cost
 head's expected costs. `--model` picks the probabilities (default: each set's task model); `--costs` adds the
-rule "p / predicted cost" with that model's costs (a problem whose record lacks them is left out of every
-column, so that the columns compare the same problems). Seconds are the recorded refinement seconds, as in
+rule "p / predicted cost" with that model's costs (`--costs task`: those of the model giving the
+probabilities; a problem whose record lacks them is left out of every column, so that the columns compare
+the same problems). Seconds are the recorded refinement seconds, as in
 replay mode (`pigi_sapien/eval/replay.py`, with its bias); means over the problems with a feasible skeleton.
 """
 
@@ -49,7 +50,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("folder", type=Path, help="a pigi eval replay folder")
     parser.add_argument("--model", default=None, help="the model whose probabilities to use (default: the task's)")
-    parser.add_argument("--costs", default=None, help="a cost-head model whose recorded costs to rank by too")
+    parser.add_argument(
+        "--costs", default=None, help="a cost-head model whose recorded costs to rank by too ('task': the --model one)"
+    )
     args = parser.parse_args()
     if args.costs:
         RULES[PREDICTED] = lambda e, p, n, c: select(p, "cost", c)
@@ -65,7 +68,8 @@ def main() -> None:
                 continue
             data = json.loads(path.read_text())
             p = data["probabilities"][model]
-            costs = data.get("costs", {}).get(args.costs, []) if args.costs else _lengths(effort)
+            cost_model = model if args.costs == "task" else args.costs
+            costs = data.get("costs", {}).get(cost_model, []) if args.costs else _lengths(effort)
             if not costs:
                 continue
             samples = [label.samples for label in record.labels]

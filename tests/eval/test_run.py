@@ -80,6 +80,11 @@ def test_replay_writes_its_files_and_agrees_with_the_recorded_effort(replayed: P
     models = {c["model"] for c in summary["classification"]}
     assert models == {f"checkpoints/{s}/piginet.pt" for s in SETS}
     assert all(0.0 <= c["auroc"] <= 1.0 for c in summary["classification"])
+    # The shipped models have a cost head: each problem file keeps its expected costs (for ranking_bounds).
+    for path in open_results(out).problems.glob("*/*.json"):
+        data = json.loads(path.read_text())
+        assert set(data["costs"]) == set(data["probabilities"]), path
+        assert all(len(c) == len(data["labels"]) and min(c) > 0.0 for c in data["costs"].values()), path
 
 
 def test_a_resumed_replay_equals_an_uninterrupted_one(replayed: Path) -> None:
@@ -126,3 +131,22 @@ def test_a_live_evaluation_plans_every_problem_with_every_planner(tmp_path: Path
     assert all((out / name).is_file() for name in shown)  # the report's pictures lie beside it
     solved_first = {r.set for r in rows if r.planner == "pigi" and r.solved and r.seed == min(x.seed for x in rows)}
     assert {f"gifs/{s}-{min(r.seed for r in rows)}-pigi.gif" for s in solved_first} <= set(shown)
+
+
+def test_a_retrained_model_is_another_run_not_one_to_resume(tmp_path: Path) -> None:
+    model = tmp_path / "piginet.pt"
+    model.write_bytes((REPO / "checkpoints" / "two_fridge_pick" / "piginet.pt").read_bytes())
+    spec = tmp_path / "replay.yaml"
+    spec.write_text(
+        "name: ci_model\nmode: replay\nsets: [two_fridge_pick]\nproblems: 1\n"
+        f"planners: [baseline, {{name: mine, planner: pigi, checkpoint: {model}}}]\n"
+    )
+    out = tmp_path / "out"
+    _pigi("eval", str(spec), "--out", str(out))
+    assert next(iter(open_results(out).identity["models"].values())) != "missing"
+    model.write_bytes((REPO / "checkpoints" / "one_fridge_table_pick" / "piginet.pt").read_bytes())  # "retrained"
+    before = (out / "results.csv").read_text()
+    command = [sys.executable, "-m", "pigi_sapien.cli.main", "eval", str(spec), "--out", str(out)]
+    again = subprocess.run(command, capture_output=True, text=True, cwd=REPO, timeout=600)
+    assert again.returncode == 2 and "another version of the model" in again.stderr, again.stderr
+    assert len(again.stderr.strip().splitlines()) == 1 and (out / "results.csv").read_text() == before
