@@ -7,7 +7,13 @@ import pytest
 
 from pigi_sapien.errors import PigiError
 from pigi_sapien.learning import augment, features
-from pigi_sapien.learning.encoders import IMAGE_FEATURES, TEXT_FEATURES, encode_images, vocabulary_features
+from pigi_sapien.learning.encoders import (
+    IMAGE_FEATURES,
+    TEXT_FEATURES,
+    _pretrained_image_model,
+    encode_images,
+    vocabulary_features,
+)
 from pigi_sapien.learning.phrases import VOCABULARY
 from pigi_sapien.world.crops import BACKGROUND
 from tests.learning.helpers import tiny_clip
@@ -25,6 +31,24 @@ def test_image_features_are_deterministic_and_tell_crops_apart() -> None:
     out = encode_images([a, b, a])
     assert out.shape == (3, IMAGE_FEATURES) and out.dtype == np.float32
     assert np.array_equal(out[0], out[2]) and not np.allclose(out[0], out[1])
+
+
+def test_folded_batch_norms_give_the_pretrained_network_s_features(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The encoder folds batch norm into the convolutions for speed; the pretrained network as shipped, run
+    unchanged on the same crops, is the reference."""
+    import torch
+
+    from pigi_sapien.learning import encoders
+
+    crops = [_crop(seed) for seed in range(4)]
+    folded = encode_images(crops)
+    reference = _pretrained_image_model()
+    assert any(isinstance(m, torch.nn.BatchNorm2d) for m in reference.modules())
+    assert not any(isinstance(m, torch.nn.BatchNorm2d) for m in encoders._image_model().modules())
+    monkeypatch.setattr(encoders, "_image_model", lambda: reference)
+    unfolded = encode_images(crops)
+    assert np.allclose(folded, unfolded, atol=1e-4, rtol=1e-4)
+    assert float(np.abs(unfolded).max()) > 1.0  # features of real size, not near zero
 
 
 def test_phrase_features_cover_the_vocabulary() -> None:
