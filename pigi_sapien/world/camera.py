@@ -1,6 +1,7 @@
 """Cameras and pictures: RGB, per-entity segmentation, and projecting points into the image."""
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 import sapien
@@ -39,7 +40,27 @@ class Picture:
 def add_camera(built: BuiltScene, spec: CameraSpec) -> sapien.render.RenderCameraComponent:
     camera = built.scene.add_camera("scene_camera", spec.width, spec.height, np.deg2rad(spec.fovy_deg), 0.05, 20.0)
     camera.entity.set_pose(look_at(np.array(spec.eye), np.array(spec.target)))
+    skip_brdf_table(built.scene, camera)
     return camera
+
+
+def skip_brdf_table(scene: sapien.Scene, camera: sapien.render.RenderCameraComponent) -> None:
+    """Spare the process SAPIEN's BRDF lookup table.
+
+    On a camera's first picture in a process, SAPIEN computes a 512 x 512 BRDF table (a compute pass of
+    1024 samples a texel: 3-8 s on lavapipe, most of the renderer's start-up) unless the camera is given
+    one. The shader reads it only to weigh the environment map's specular reflection, and the scenes here
+    have no environment map (its default is black; they are lit by ambient, directional and point lights),
+    so no value of the table reaches a pixel: the pictures equal those with SAPIEN's own table, checked in
+    tests/world/test_camera.py. A scene that sets an environment map keeps SAPIEN's table."""
+    if scene.render_system.get_cubemap() is not None:
+        return
+    camera.set_texture("BRDFLUT", _zero_table())
+
+
+@lru_cache(maxsize=1)
+def _zero_table() -> sapien.render.RenderTexture:
+    return sapien.render.RenderTexture(np.zeros((4, 4, 4), np.float32), 2, "R32G32B32A32Sfloat")
 
 
 def take_picture(built: BuiltScene, camera: sapien.render.RenderCameraComponent) -> Picture:
