@@ -10,7 +10,9 @@ The folder is a `pigi eval` replay run; its per-problem files keep every model's
 head's expected costs. `--model` picks the probabilities (default: each set's task model); `--costs` adds the
 rule "p / predicted cost" with that model's costs (`--costs task`: those of the model giving the
 probabilities; a problem whose record lacks them is left out of every column, so that the columns compare
-the same problems). Seconds are the recorded refinement seconds, as in
+the same problems), and the same with the probability corrected for the training's class weight
+("corrected p": trained with pos_weight w, the model's estimate of the unweighted probability is
+p / (p + w (1 - p)), which is what the p / c rule assumes p to be). Seconds are the recorded refinement seconds, as in
 replay mode (`pigi_sapien/eval/replay.py`, with its bias); means over the problems with a feasible skeleton.
 """
 
@@ -19,11 +21,13 @@ import json
 import statistics
 from collections import defaultdict
 from collections.abc import Callable, Sequence
+from functools import cache
 from pathlib import Path
 
 from pigi_sapien.config.registry import TASK_SETS, base_task
 from pigi_sapien.data.store import open_dataset
 from pigi_sapien.eval.replay import ProblemEffort, ReplayOutcome, replay_order
+from pigi_sapien.learning.checkpoint import load_checkpoint
 from pigi_sapien.planning.scorers import select
 
 Rule = Callable[[ProblemEffort, list[float], list[int], list[float]], list[int]]  # effort, p, samples, costs -> order
@@ -44,6 +48,17 @@ RULES: dict[str, Rule] = {
     "true p / length": lambda e, p, n, c: select([float(s.feasible) for s in e.skeletons], "cost", _lengths(e)),
 }
 PREDICTED = "p / predicted cost"
+CORRECTED = "corrected p / predicted cost"
+
+
+def corrected(p: Sequence[float], pos_weight: float) -> list[float]:
+    """The unweighted probability a model trained with BCE's pos_weight w estimates from its score p."""
+    return [x / (x + pos_weight * (1.0 - x)) for x in p]
+
+
+@cache
+def _pos_weight(model: str) -> float:
+    return float(load_checkpoint(Path(model)).info.get("pos_weight", 1.0))
 
 
 def main() -> None:
@@ -75,11 +90,14 @@ def main() -> None:
             samples = [label.samples for label in record.labels]
             for rule, order in RULES.items():
                 per_set[name][rule].append(replay_order(effort, order(effort, p, samples, costs)))
+            if args.costs:
+                q = corrected(p, _pos_weight(model))
+                per_set[name][CORRECTED].append(replay_order(effort, select(q, "cost", costs)))
     _table(per_set)
 
 
 def _table(per_set: dict[str, dict[str, list[ReplayOutcome]]]) -> None:
-    names = list(RULES)
+    names = list(next(iter(per_set.values())))
     print(f"{'test set':30s}" + "".join(f"{n:>18s}" for n in names))
     pooled: dict[str, list[ReplayOutcome]] = defaultdict(list)
     for name, rules in per_set.items():
