@@ -1,8 +1,9 @@
 """Plan the benchmark's problems with `pigi plan` and replay every solution through the independent check
 (`tests/motion/replay_check.py`: visual meshes, finger penetration, limits by finite differences).
 
-Prints, per task: problems solved, solutions with any robot-scene contact, the deepest finger
-penetration into food and into a handle, and solutions breaking a limit.
+Prints, per task: problems solved, solutions with any robot-scene contact, solutions with a self-contact
+deeper than 1 mm and the deepest one, the deepest finger penetration into food and into a handle, and
+solutions breaking a limit.
 Run: `.venv/bin/python scripts/check_solutions.py --problems 20` (about 10 minutes per task on 2 cores).
 """
 
@@ -44,6 +45,8 @@ def run_one(job: tuple[str, int, str]) -> dict[str, object]:
         "finger_mm": 1000 * report.finger_penetration,
         "handle_mm": 1000 * report.handle_penetration,
         "limits": report.limit_violations[:3],
+        "self_mm": 1000 * report.self_penetration,
+        "self_contacts": report.self_contacts[:3],
     }
 
 
@@ -57,18 +60,26 @@ def main() -> None:
     jobs = [(t, s, args.out) for t in args.tasks for s in range(args.problems)]
     results = list(run_jobs(CheckWorker, (), jobs, args.workers))
     (Path(args.out) / "results.json").write_text(json.dumps(results, indent=1) + "\n")
-    print(f"{'task':22s} {'solved':>7s} {'contact':>8s} {'finger mm':>10s} {'handle mm':>10s} {'limits':>7s}")
+    print(
+        f"{'task':22s} {'solved':>7s} {'contact':>8s} {'self > 1 mm':>12s} {'self mm':>8s} {'finger mm':>10s} "
+        f"{'handle mm':>10s} {'limits':>7s}"
+    )
     for task in args.tasks:
         rows = [r for r in results if r["task"] == task]
         solved = [r for r in rows if r["solved"]]
         contact = sum(bool(r["contacts"]) for r in solved)
         broke = sum(bool(r["limits"]) for r in solved)
+        selfs = sum(bool(r["self_contacts"]) for r in solved)
+        deepest = max((float(r["self_mm"]) for r in solved), default=0.0)  # type: ignore[arg-type]
         finger = max((float(r["finger_mm"]) for r in solved), default=0.0)  # type: ignore[arg-type]
         handle = max((float(r["handle_mm"]) for r in solved), default=0.0)  # type: ignore[arg-type]
-        print(f"{task:22s} {len(solved):3d}/{len(rows):<3d} {contact:8d} {finger:10.2f} {handle:10.2f} {broke:7d}")
+        print(
+            f"{task:22s} {len(solved):3d}/{len(rows):<3d} {contact:8d} {selfs:12d} {deepest:8.2f} {finger:10.2f} "
+            f"{handle:10.2f} {broke:7d}"
+        )
         for r in solved:
-            if r["contacts"] or r["limits"]:
-                print(f"    seed {r['seed']}: {r['contacts']} {r['limits']}")
+            if r["contacts"] or r["limits"] or r["self_contacts"]:
+                print(f"    seed {r['seed']}: {r['contacts']} {r['self_contacts']} {r['limits']}")
 
 
 if __name__ == "__main__":

@@ -6,8 +6,9 @@ meshes, not the planner's convex collision pieces. It shares no code with the pl
 Reported: robot-scene contacts (the hand may touch only the door it pulls, between closing on its handle
 and letting go;
 held food may touch its supports only while lifted or lowered), the deepest finger penetration into
-any food's visual mesh, and joint position, velocity and acceleration limits from finite differences
-of the stored samples.
+any food's visual mesh, the deepest self-contact between robot links that can meet (every pair neither one
+joint apart nor rigidly joined, from SAPIEN's articulation, not the planner's SRDF), and joint position,
+velocity and acceleration limits from finite differences of the stored samples.
 """
 
 import json
@@ -28,6 +29,7 @@ from pigi_sapien.world.spec import SceneSpec
 STEP = 0.02  # seconds between replayed configurations
 HAND = ("wrist_roll_link", "gripper_link", "l_gripper_finger_link", "r_gripper_finger_link")
 FINGERS = ("l_gripper_finger_link", "r_gripper_finger_link")
+SELF_TOLERANCE = 0.001  # metres: self-contact deeper than this is reported (issue 32's bar)
 
 
 @dataclass
@@ -48,6 +50,8 @@ class Report:
     handle_penetration: float = 0.0  # metres, into the door being pulled (its handle)
     deepest: dict[str, float] = field(default_factory=dict)  # segment kind -> deepest finger penetration
     limit_violations: list[str] = field(default_factory=list)
+    self_penetration: float = 0.0  # metres: the deepest one robot link reaches into another it can meet
+    self_contacts: list[str] = field(default_factory=list)  # pairs deeper than SELF_TOLERANCE, with depth
     samples: int = 0
 
 
@@ -88,6 +92,87 @@ def _body(name: str, entity: sapien.Entity) -> _Body | None:
     )
 
 
+def _self_pairs(robot: sapien.physx.PhysxArticulation, bodies: list[_Body]) -> list[tuple[_Body, _Body]]:
+    """Every pair of the robot's links that can meet, from SAPIEN's articulation and the visual meshes, not
+    from the planner's SRDF: not one joint apart (a link and the nearest link with a visual mesh above it);
+    not joined by fixed and sliding joints alone (rigid, or guided parts made to slide against each other:
+    the torso in its housing, the bellows into the base, the two fingers); and not touching in every one of
+    100 seeded random configurations (meshes that overlap by design)."""
+    by_name = {link.name: link for link in robot.links}
+    visual = {b.name for b in bodies}
+
+    def chain(name: str) -> list[str]:  # the link and its ancestors, the link first
+        out = [name]
+        while (parent := by_name[out[-1]].get_parent()) is not None:
+            out.append(parent.name)
+        return out
+
+    def geometric_parent(name: str) -> str | None:
+        return next((n for n in chain(name)[1:] if n in visual), None)
+
+    def guided(a: str, b: str) -> bool:  # only fixed and sliding joints between them
+        up_a, up_b = chain(a), chain(b)
+        common = next(n for n in up_a if n in up_b)
+        path = up_a[: up_a.index(common)] + up_b[: up_b.index(common)]  # links whose joint lies between
+        return all(by_name[n].joint.type in ("fixed", "prismatic") for n in path)
+
+    candidates = [
+        (a, b)
+        for i, a in enumerate(bodies)
+        for b in bodies[i + 1 :]
+        if geometric_parent(a.name) != b.name and geometric_parent(b.name) != a.name and not guided(a.name, b.name)
+    ]
+    saved = robot.get_qpos()
+    limits = np.array([j.get_limits()[0] for j in robot.active_joints])
+    lower, upper = np.clip(limits[:, 0], -math.pi, math.pi), np.clip(limits[:, 1], -math.pi, math.pi)
+    always = set(range(len(candidates)))
+    rng = np.random.default_rng(0)
+    for _ in range(100):
+        robot.set_qpos(rng.uniform(lower, upper))
+        placed = {b.name: _place(b) for b in bodies}
+        always = {k for k in always if _touch(*_placed_pair(candidates[k], placed))}
+        if not always:
+            break
+    robot.set_qpos(saved)
+    return [pair for k, pair in enumerate(candidates) if k not in always]
+
+
+def _placed_pair(
+    pair: tuple[_Body, _Body], placed: dict[str, np.ndarray]
+) -> tuple[_Body, np.ndarray, _Body, np.ndarray]:
+    return pair[0], placed[pair[0].name], pair[1], placed[pair[1].name]
+
+
+def _hull_depth(a: _Body, ma: np.ndarray, b: _Body, mb: np.ndarray) -> float:
+    """How deep b's visual surface reaches into a's convex visual hull, metres (0 when it does not)."""
+    if a.planes is None:
+        hull = trimesh.Trimesh(a.points).convex_hull
+        a.planes = (hull.face_normals, np.einsum("ij,ij->i", hull.face_normals, hull.triangles[:, 0]))
+    normals, offsets = a.planes
+    world = b.points @ mb[:3, :3].T + mb[:3, 3]
+    centre = ma[:3, :3] @ a.centre + ma[:3, 3]
+    near = np.linalg.norm(world - centre, axis=1) <= a.radius
+    if not near.any():
+        return 0.0
+    local = (world[near] - ma[:3, 3]) @ ma[:3, :3]
+    depth = offsets[None, :] - local @ normals.T  # >= 0 on the inner side of every face
+    return float(max(0.0, depth.min(axis=1).max()))
+
+
+def _check_self(report: Report, kind: str, bodies: list[_Body], pairs: list[tuple[_Body, _Body]]) -> None:
+    """Robot link against robot link, for the pairs that can meet and whose visual meshes touch: the deeper
+    of each one's surface in the other's convex hull (a hull can overstate the depth into a hollow link)."""
+    placed = {b.name: _place(b) for b in bodies}
+    for a, b in pairs:
+        ma, mb = placed[a.name], placed[b.name]
+        if not _touch(a, ma, b, mb):
+            continue
+        depth = max(_hull_depth(a, ma, b, mb), _hull_depth(b, mb, a, ma))
+        report.self_penetration = max(report.self_penetration, depth)
+        if depth > SELF_TOLERANCE:
+            report.self_contacts.append(f"{kind}: {a.name} {1000 * depth:.1f} mm into {b.name}")
+
+
 def _place(body: _Body) -> np.ndarray:
     pose = body.entity.pose
     body.obj.set_transformation(np.concatenate([pose.p, pose.q]))
@@ -99,23 +184,6 @@ def _touch(a: _Body, ma: np.ndarray, b: _Body, mb: np.ndarray) -> bool:
     if np.linalg.norm(ca - cb) > a.radius + b.radius:
         return False
     return bool(fcl.collide(a.obj, b.obj, fcl.CollisionRequest()).is_collision())
-
-
-def _penetration(finger: _Body, mf: np.ndarray, food: _Body, mfood: np.ndarray) -> float:
-    """How deep the food's visual surface reaches into the finger's (convex) visual hull, metres."""
-    if finger.planes is None:
-        hull = trimesh.Trimesh(finger.points).convex_hull
-        finger.planes = (hull.face_normals, np.einsum("ij,ij->i", hull.face_normals, hull.triangles[:, 0]))
-    normals, offsets = finger.planes
-    world = food.points @ mfood[:3, :3].T + mfood[:3, 3]
-    centre = mf[:3, :3] @ finger.centre + mf[:3, 3]
-    near = np.linalg.norm(world - centre, axis=1) <= finger.radius
-    if not near.any():
-        return 0.0
-    local = (world[near] - mf[:3, 3]) @ mf[:3, :3]
-    depth = offsets[None, :] - local @ normals.T  # >= 0 on the inner side of every face
-    inside = depth.min(axis=1)
-    return float(max(0.0, inside.max()))
 
 
 def _parse_values(plan: dict) -> tuple[dict[str, sapien.Pose], dict[str, sapien.Pose]]:  # type: ignore[type-arg]
@@ -150,6 +218,7 @@ def check_solution(folder: Path) -> Report:
     robot_bodies = [b for b in (_body(n, link.entity) for n, link in links.items()) if b is not None]
     scene_bodies = [b for n, ents in built.segments.items() for e in ents if (b := _body(n, e)) is not None]
     foods = {b.name: b for b in scene_bodies if b.name in built.actors}
+    self_pairs = _self_pairs(robot, robot_bodies)
     gripper = links["gripper_link"]
     grasps, places = _parse_values(plan)
     report = Report()
@@ -193,6 +262,7 @@ def check_solution(folder: Path) -> Report:
                 built.actors[held].set_pose(gripper.entity_pose * grasps[held].inv())
             report.samples += 1
             _check_sample(report, segment["kind"], held, pulled, robot_bodies, scene_bodies, foods)
+            _check_self(report, segment["kind"], robot_bodies, self_pairs)
     return report
 
 
@@ -211,7 +281,7 @@ def _check_sample(report, kind, held, pulled, robot_bodies, scene_bodies, foods)
                 continue  # food is measured by penetration below
             if rb.name in HAND and sb.name in pulled:
                 if rb.name in FINGERS:  # the fingers close on the handle: how deep do they go?
-                    depth = _penetration(rb, mr, sb, ms)
+                    depth = _hull_depth(rb, mr, sb, ms)
                     report.handle_penetration = max(report.handle_penetration, depth)
                     report.deepest[kind] = max(report.deepest.get(kind, 0.0), depth)
                 continue  # the hand on the handle of the door it pulls
@@ -221,7 +291,7 @@ def _check_sample(report, kind, held, pulled, robot_bodies, scene_bodies, foods)
         for food, body in foods.items():
             mf = body.entity.pose.to_transformation_matrix()
             if rb.name in FINGERS:
-                depth = _penetration(rb, mr, body, mf)
+                depth = _hull_depth(rb, mr, body, mf)
                 report.finger_penetration = max(report.finger_penetration, depth)
                 report.deepest[kind] = max(report.deepest.get(kind, 0.0), depth)
             elif _touch(rb, mr, body, mf):

@@ -31,6 +31,7 @@ def _assert_faithful(folder: Path) -> None:
     assert report.finger_penetration <= 0.002, f"fingers {report.finger_penetration * 1000:.1f} mm into food"
     assert report.handle_penetration <= 0.002, f"fingers {report.handle_penetration * 1000:.1f} mm into a handle"
     assert report.limit_violations == [], report.limit_violations[:5]
+    assert report.self_contacts == [], report.self_contacts[:5]
 
 
 def test_a_solved_pick_is_physically_faithful(tmp_path: Path) -> None:
