@@ -270,10 +270,21 @@ def _handle(
     scale: float,
 ) -> HandleFinding:
     poses = model.urdf.link_poses(qclosed)
+    labels = model.link_labels
     parts = [
-        (name, m.copy().apply_transform(poses[g])) for g in rigid_group(model, link) for name, m in model.link_meshes[g]
+        (_part_name(name, g, labels.get(g, "")), m.copy().apply_transform(poses[g]))
+        for g in rigid_group(model, link)
+        for name, m in model.link_meshes[g]
     ]
     return find_handle(parts, hinge_point, hinge_axis, front, scale)
+
+
+def _part_name(name: str, link: str, label: str) -> str:
+    """A mesh's part name, marked as a handle when its link is one (a handle link fixed to the door, its
+    meshes unnamed or named otherwise): `handles.find_handle` looks for "handle" in part names."""
+    if "handle" in label and "handle" not in name.lower():
+        return f"handle ({link}{': ' + name if name else ''})"
+    return name
 
 
 def door_normals(

@@ -1,5 +1,6 @@
-"""Finding a door's handle the way a person would: a part named as a handle, else what stands proud of
-the door's surface near its free edge; and how far it stands out of the surface around it.
+"""Finding a door's handle the way a person would: a part named as a handle (by its mesh, its link's name
+or the model's labels), else what stands proud of the door's surface near its free edge, else anywhere on
+its outer face (a bar along the door's top); and how far it stands out of the surface around it.
 
 PartNet-Mobility names visual parts (`handle-10`); the project's generated fridges do too. Some real
 models leave the handle unnamed (`xx`); many sink it into a recess, so it stands out of the recess but
@@ -42,12 +43,23 @@ def _surrounding(relief: Relief, scale: float) -> np.ndarray:
     return np.asarray(ndimage.median_filter(deep, size=size, mode="nearest"))
 
 
-def _finding(relief: Relief, cells: np.ndarray, proud: np.ndarray, scale: float, part: str, note: str) -> HandleFinding:
+def _finding(
+    relief: Relief,
+    cells: np.ndarray,
+    proud: np.ndarray,
+    scale: float,
+    part: str,
+    note: str,
+    grip_within: np.ndarray | None = None,
+) -> HandleFinding:
     i, j = np.nonzero(cells)
     height = float(np.nanmax(relief.top[cells]))
     rise = float(proud[cells].max())
-    # Grasp where it stands out most (a bar on posts: the bar), at the middle of that part.
+    # Grasp where it stands out most (a bar on posts: the bar), at the middle of that part (of the cells in
+    # `grip_within`, when given).
     grip = cells & (proud >= max(MIN_PROUD, GRIP_SHARE * rise))
+    if grip_within is not None and (grip & grip_within).any():
+        grip = grip & grip_within
     gi, gj = np.nonzero(grip) if grip.any() else (i, j)
     point = relief.point((gi.min() + gi.max() + 1) / 2, (gj.min() + gj.max() + 1) / 2, height)
     corners = np.array(
@@ -88,23 +100,35 @@ def find_handle(
         )
         * relief.pitch
     )
+    # Distance from the hinge across the door's face: square to the hinge axis and in the door's plane (the
+    # relief's cells lie in a plane through the model's origin, not on the door, so the part along the
+    # outward normal is left out).
     rel = centres - hinge_point
-    radial = np.linalg.norm(rel - (rel @ hinge_axis)[..., None] * hinge_axis, axis=-1)
+    normal = front / np.linalg.norm(front)
+    rel = rel - (rel @ hinge_axis)[..., None] * hinge_axis - (rel @ normal)[..., None] * normal
+    radial = np.linalg.norm(rel, axis=-1)
     filled = ~np.isnan(relief.top)
     reach = float(radial[filled].max())
     labels, count = ndimage.label((proud >= MIN_PROUD) & filled)
     min_cells = MIN_AREA / (relief.pitch * scale) ** 2
     blobs = [labels == k for k in range(1, count + 1)]
-    blobs = [b for b in blobs if b.sum() >= min_cells and float(radial[b].mean()) >= FREE_EDGE * reach]
-    if blobs:
-        blob = max(blobs, key=lambda b: float(radial[b].mean()))
+    blobs = [b for b in blobs if b.sum() >= min_cells]
+    near = [b for b in blobs if float(radial[b].mean()) >= FREE_EDGE * reach]
+    if near:
+        blob = max(near, key=lambda b: float(radial[b].mean()))
         part = parts[int(np.bincount(relief.part[blob]).argmax())][0]
         finding = _finding(relief, blob, proud, scale, part, "")
         return _noted(finding, f"geometry: {finding.proud * 1000:.0f} mm proud near the free edge (part {part!r})")
+    if blobs:  # elsewhere on the outer face (a bar along the top of a door): the largest, held at its outer end
+        blob = max(blobs, key=lambda b: int(b.sum()))
+        part = parts[int(np.bincount(relief.part[blob]).argmax())][0]
+        middle = (float(radial[blob].min()) + float(radial[blob].max())) / 2
+        finding = _finding(relief, blob, proud, scale, part, "", grip_within=blob & (radial >= middle))
+        return _noted(finding, f"geometry: {finding.proud * 1000:.0f} mm proud away from the free edge (part {part!r})")
     # Nothing to hold: the door's free edge, at mid height, on its outer face (where a person would push).
     edge = filled & (radial >= 0.9 * reach)
     finding = _finding(relief, edge, np.zeros_like(proud), scale, "", "")
-    return _noted(finding, "nothing stands proud of the door near its free edge: no handle", part="")
+    return _noted(finding, "nothing stands proud of the door's outer face: no handle", part="")
 
 
 def _noted(finding: HandleFinding, note: str, part: str | None = None) -> HandleFinding:

@@ -79,6 +79,25 @@ class PartNetModel:
             out[parts[0]] = PartSemantics(parts[0], parts[1], " ".join(parts[2:]))
         return out
 
+    @cached_property
+    def link_labels(self) -> dict[str, str]:
+        """What the model calls each link, lower case: its URDF name, its `semantics.txt` label and its name
+        in `mobility_v2.json` (PartNet-Mobility's part annotation, entries `{"id": N, "name": ...}` for
+        `link_N`), where present. A handle that is a link of its own is named here, not by its meshes."""
+        out = {link.name: link.name.lower() for link in self.urdf.links}
+        for link, semantic in self.semantics.items():
+            out[link] += f" {semantic.label.lower()}"
+        path = self.directory / "mobility_v2.json"
+        if path.exists():
+            try:
+                entries = json.loads(path.read_text())
+            except json.JSONDecodeError as exc:
+                raise AssetError(f"{path}: invalid JSON ({exc})") from None
+            for entry in entries if isinstance(entries, list) else []:
+                if isinstance(entry, dict) and f"link_{entry.get('id')}" in out and isinstance(entry.get("name"), str):
+                    out[f"link_{entry['id']}"] += f" {entry['name'].lower()}"
+        return out
+
     def mesh_path(self, geometry: Geometry) -> Path:
         path = (self.directory / geometry.filename).resolve()
         if not path.is_file():
