@@ -3,13 +3,14 @@
 name: ablations
 description: >
   PIGINet trained on two_fridge_in/train with an input taken away (images, values, both, initial
-  literals; one-hot words instead of the text encoder) against the shipped model, on two_fridge_in's four
-  test sets: AUROC on all and on the certain labels, and the replayed planning time of each ranking.
+  literals; one-hot words instead of the text encoder) against the full model trained the same way
+  (checkpoints/ablations/full), on two_fridge_in's four test sets: AUROC on all and on the certain
+  labels, and the replayed planning time of each ranking.
 mode: replay
 sets: [two_fridge_in, two_fridge_in_heldout, two_fridge_in_stapler, two_fridge_in_real]
 planners:
   - baseline
-  - {name: full, planner: pigi, checkpoint: checkpoints/two_fridge_in/piginet.pt}
+  - {name: full, planner: pigi, checkpoint: checkpoints/ablations/full/piginet.pt}
   - {name: no_images, planner: pigi, checkpoint: checkpoints/ablations/no_images/piginet.pt}
   - {name: no_values, planner: pigi, checkpoint: checkpoints/ablations/no_values/piginet.pt}
   - {name: no_images_no_values, planner: pigi, checkpoint: checkpoints/ablations/no_images_no_values/piginet.pt}
