@@ -169,12 +169,20 @@ def _normal(normals: Normals, link: str) -> np.ndarray | None:
 
 
 def simulation_urdf(
-    model: PartNetModel, hollow_links: tuple[str, ...], scale: float, normals: Normals | None = None
+    model: PartNetModel,
+    hollow_links: tuple[str, ...],
+    scale: float,
+    normals: Normals | None = None,
+    ignore: tuple[tuple[str, str], ...] = (),
 ) -> Path:
     """A URDF whose visuals are the model's own and whose collisions are convex pieces (cached); `scale`
-    is the metres per model unit the scene will load it at, `normals` the doors' outward normals."""
+    is the metres per model unit the scene will load it at, `normals` the doors' outward normals. Pairs of
+    links in `ignore` (`assets/seams.py`) go into `simulation.srdf` beside it, which SAPIEN's URDF loader
+    reads: they do not collide with each other."""
     normals = normals or {}
     key = _model_hash(model, hollow_links, scale, normals)
+    if ignore:  # only then: every other model keeps its cached pieces
+        key = hashlib.sha1(f"{key}{sorted(ignore)}".encode()).hexdigest()[:16]
     out_dir = cache_dir() / "collision" / f"{model.category}_{model.model_id}_{key}"
     urdf_path = out_dir / "simulation.urdf"
     if urdf_path.is_file():
@@ -199,6 +207,14 @@ def simulation_urdf(
         lines += joint_xml(joint, indent="")
     lines.append("</robot>")
     (tmp / "simulation.urdf").write_text("\n".join(lines) + "\n")
+    if ignore:
+        # SAPIEN's loader keeps only the pairs whose reason is "Default".
+        pairs = [
+            f'<disable_collisions link1={quoteattr(a)} link2={quoteattr(b)} reason="Default"/>'
+            for a, b in sorted(ignore)
+        ]
+        srdf = [f"<robot name={quoteattr(model.urdf.name)}>", *pairs, "</robot>"]
+        (tmp / "simulation.srdf").write_text("\n".join(srdf) + "\n")
     try:
         os.replace(tmp, out_dir)  # atomic: concurrent builders agree on one complete directory
     except OSError:

@@ -16,6 +16,7 @@ from pigi_sapien.assets.handles import HandleFinding, find_handle
 from pigi_sapien.assets.kinds import DEFAULT_SIZE, SizeRule, kind_of
 from pigi_sapien.assets.partnet import PartNetModel
 from pigi_sapien.assets.resting import resting_rotation
+from pigi_sapien.assets.seams import overlapping_links
 from pigi_sapien.assets.spaces import find_compartments, placed_pieces
 from pigi_sapien.errors import AssetError
 
@@ -132,6 +133,8 @@ class ModelGeometry:
     # Each door link's outward normal in its own frame: its collision pieces follow its relief.
     door_normals: tuple[tuple[str, Vec3], ...] = ()
     fridge_class: str = ""  # fridges: "mini" (stands on a table) or "full" (on the floor), `assets/fridge_size.py`
+    # Links of two doors whose collision pieces overlap when shut: they ignore each other (`assets/seams.py`).
+    seams: tuple[tuple[str, str], ...] = ()
 
 
 def compute_scale(bounds_size: np.ndarray, rule: SizeRule) -> float:
@@ -332,6 +335,17 @@ def _shut_pieces(
     return body, door_pieces
 
 
+def _seams(
+    model: PartNetModel, doors: list[Door], qclosed: dict[str, float], scale: float, normals: dict[str, Vec3]
+) -> tuple[tuple[str, str], ...]:
+    poses = model.urdf.link_poses(qclosed)
+    pieces = {
+        d.name: {g: placed_pieces(model, [g], poses, False, scale, normals) for g in rigid_group(model, d.link)}
+        for d in doors
+    }
+    return overlapping_links(pieces, scale)
+
+
 def shut_pieces(model: PartNetModel, geometry: "ModelGeometry") -> tuple[Pieces, dict[str, Pieces]]:
     """The collision pieces of a fridge's body and of each door, shut, in the model's root frame (model
     units), exactly as the simulation builds them: what its compartments were found in."""
@@ -469,6 +483,7 @@ def derive_geometry(model: PartNetModel, size: SizeRule | None = None) -> ModelG
     if kind in ("food", "stapler", "bottle"):
         rest, rested = resting_rotation(model)
         rest_bounds = Box(_vec(rested[0]), _vec(rested[1]))
+    normals = door_normals(model, doors, qclosed, front) if front is not None else ()
     return ModelGeometry(
         category=model.category,
         kind=kind,
@@ -480,8 +495,9 @@ def derive_geometry(model: PartNetModel, size: SizeRule | None = None) -> ModelG
         spaces=tuple(_scaled(s, scale) for s in spaces),  # type: ignore[misc]
         surfaces=tuple(_scaled(s, scale) for s in surfaces),  # type: ignore[misc]
         body_links=tuple(body_links if kind == "fridge" else ()),
-        door_normals=door_normals(model, doors, qclosed, front) if front is not None else (),
+        door_normals=normals,
         fridge_class=fridge_class,
+        seams=_seams(model, doors, qclosed, scale, dict(normals)) if len(doors) > 1 else (),
         rest=rest,
         rest_bounds=_scaled(rest_bounds, scale),  # type: ignore[arg-type]
     )

@@ -40,11 +40,21 @@ def _entry(obj: ObjectSpec) -> CatalogEntry:
     return find_entry(resolve_root(obj.model.root), obj.model.key)
 
 
-def _load_articulation(scene: sapien.Scene, path: Path, scale: float, fixed: bool) -> sapien.physx.PhysxArticulation:
+def _load_articulation(
+    scene: sapien.Scene, path: Path, scale: float, fixed: bool, own_id: int = 0
+) -> sapien.physx.PhysxArticulation:
     loader = scene.create_urdf_loader()
     loader.fix_root_link = fixed
     loader.scale = scale
-    return loader.load(str(path))
+    if not path.with_suffix(".srdf").is_file():
+        return loader.load(str(path))
+    # The loader reads the SRDF beside the URDF into shared ignore bits (collision group 2), which PhysX
+    # honours only between shapes of one id (group 3): give this articulation's links an id of their own,
+    # or its bits would match those of other objects loaded with an SRDF (the robot's).
+    (builder,), _, _ = loader.parse(str(path))
+    for link in builder.link_builders:
+        link.collision_groups[3] = own_id
+    return builder.build()
 
 
 def _build_rigid(scene: sapien.Scene, urdf_path: Path, scale: float, name: str) -> sapien.Entity:
@@ -101,11 +111,13 @@ def build_scene(spec: SceneSpec) -> BuiltScene:
     scene.add_directional_light([0.3, 0.6, -1.0], [0.9, 0.9, 0.9], shadow=False)
     scene.add_point_light([0, -1.5, 2.5], [1.2, 1.2, 1.2])
     built = BuiltScene(spec, scene, load_robot(scene, spec))
-    for obj in spec.objects:
+    for index, obj in enumerate(spec.objects):
         entry = _entry(obj)
         geometry = entry_geometry(entry)
         model = load_model(entry.path)
-        urdf_path = simulation_urdf(model, geometry.body_links, geometry.scale, dict(geometry.door_normals))
+        urdf_path = simulation_urdf(
+            model, geometry.body_links, geometry.scale, dict(geometry.door_normals), geometry.seams
+        )
         movable = any(j.movable for j in model.urdf.joints)
         if obj.kind == "food" or (not movable and obj.kind not in ("table", "fridge")):
             actor = _build_rigid(scene, urdf_path, geometry.scale, obj.name)
@@ -113,7 +125,7 @@ def build_scene(spec: SceneSpec) -> BuiltScene:
             built.actors[obj.name] = actor
             built.segments[obj.name] = [actor]
             continue
-        art = _load_articulation(scene, urdf_path, geometry.scale, fixed=True)
+        art = _load_articulation(scene, urdf_path, geometry.scale, fixed=True, own_id=1 + index)
         art.set_name(obj.name)
         art.set_root_pose(to_sapien(obj.pose))
         built.articulations[obj.name] = art
