@@ -41,7 +41,9 @@ def test_each_closed_door_is_pulled_open_by_its_handle(key: str, shared_partnet:
 
 
 OPENED = 1.5  # radians
-TRIES = 6  # pick-and-place attempts per compartment (refinement rebinds the pick when a place fails)
+TRIES = 12  # pick-and-place attempts per compartment (refinement rebinds the pick when a place fails)
+# (6 before issue 32: with the upper arm kept out of the head, MiniFridge/11709's compartments behind its
+# glass doors took more; the placement found in space3 before put the arm through the head.)
 
 
 def closed_scene(key: str, shared: Path, tmp_path: Path, seed: int) -> Realised:
