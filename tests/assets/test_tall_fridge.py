@@ -11,13 +11,14 @@ from pigi_sapien.assets.urdf import Joint, Origin
 from pigi_sapien.assets.writer import LinkSpec, ModelSpec, Part, box, write_model
 from pigi_sapien.motion.model_check import check_model
 
+Corner = tuple[float, float, float]
 SHELVES = (0.45, 0.8, 1.15, 1.5)  # metres, model units (the check rescales the model a little)
 
 
 def write_tall_fridge(root: Path) -> str:
     wall, depth, width, height, door = 0.03, 0.7, 0.8, 1.83, 0.05
     grey = (0.9, 0.9, 0.9)
-    walls = [
+    walls: list[tuple[Corner, Corner]] = [
         ((0, 0, 0), (wall, width, height)),
         ((0, 0, 0), (depth, width, 0.1)),  # a plinth-high floor
         ((0, 0, height - wall), (depth, width, height)),
