@@ -112,6 +112,11 @@ def interior(occupied: np.ndarray) -> np.ndarray:
         np.concatenate([labels[[0, -1]].ravel(), labels[:, [0, -1]].ravel(), labels[:, :, [0, -1]].ravel()])
     )
     outside = np.isin(labels, border[border > 0])
+    # Free cells on the grid's border are outside too: a face lying on a cell boundary can leave the two
+    # cells of padding next to it all within one cell of a piece, hence not clear, and never flooded.
+    edge = np.ones(occupied.shape, dtype=bool)
+    edge[1:-1, 1:-1, 1:-1] = False
+    outside |= edge & ~occupied
     # Grow the outside back over the free cells next to the pieces that the flood kept clear of.
     # (26-connected: the flood's clearance also kept it off the edges and corners between two walls)
     outside = ndimage.binary_dilation(outside, structure=ndimage.generate_binary_structure(3, 3)) & ~occupied

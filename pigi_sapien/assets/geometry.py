@@ -135,6 +135,8 @@ class ModelGeometry:
     fridge_class: str = ""  # fridges: "mini" (stands on a table) or "full" (on the floor), `assets/fridge_size.py`
     # Links of two doors whose collision pieces overlap when shut: they ignore each other (`assets/seams.py`).
     seams: tuple[tuple[str, str], ...] = ()
+    # Fridges: each level of a cavity that holds no compartment, or why no cavity is enclosed (`spaces.py`).
+    space_notes: tuple[str, ...] = ()
 
 
 def compute_scale(bounds_size: np.ndarray, rule: SizeRule) -> float:
@@ -305,15 +307,18 @@ def _spaces(
     qclosed: dict[str, float],
     front: np.ndarray,
     scale: float,
-) -> list[Space]:
-    """One space per compartment that the body's and the shut doors' collision pieces enclose."""
+) -> tuple[list[Space], list[str]]:
+    """One space per compartment that the body's and the shut doors' collision pieces enclose, and a line
+    for each level that holds none saying why."""
     normals = dict(door_normals(model, doors, qclosed, front))
     body, door_pieces = _shut_pieces(model, body_links, doors, qclosed, scale, normals)
-    found = find_compartments(body, door_pieces, front, scale)
-    return [
+    notes: list[str] = []
+    found = find_compartments(body, door_pieces, front, scale, notes)
+    spaces = [
         Space(f"space{i + 1}", body_links[0], Box(_vec(c.lo), _vec(c.hi)), c.doors, c.opening)
         for i, c in enumerate(found)
     ]
+    return spaces, notes
 
 
 Pieces = list[trimesh.Trimesh]
@@ -448,6 +453,7 @@ def derive_geometry(model: PartNetModel, size: SizeRule | None = None) -> ModelG
     scale = compute_scale(whole.bounds[1] - whole.bounds[0], rule)
     doors: list[Door] = []
     spaces: list[Space] = []
+    notes: list[str] = []
     surfaces: list[Surface] = []
     front: np.ndarray | None = None
     body_links: list[str] = []
@@ -463,7 +469,7 @@ def derive_geometry(model: PartNetModel, size: SizeRule | None = None) -> ModelG
         fridge_class, scale = _fridge_scale(whole, front, rule, scale)
         while front is not None:
             doors = _doors(model, qclosed, front, scale)
-            spaces = _spaces(model, body_links, doors, qclosed, front, scale)
+            spaces, notes = _spaces(model, body_links, doors, qclosed, front, scale)
             bigger = _roomier(spaces, whole, fridge_class, scale) if rule.measure == "fridge" else None
             if bigger is None:
                 break
@@ -498,6 +504,7 @@ def derive_geometry(model: PartNetModel, size: SizeRule | None = None) -> ModelG
         door_normals=normals,
         fridge_class=fridge_class,
         seams=_seams(model, doors, qclosed, scale, dict(normals)) if len(doors) > 1 else (),
+        space_notes=tuple(notes),
         rest=rest,
         rest_bounds=_scaled(rest_bounds, scale),  # type: ignore[arg-type]
     )

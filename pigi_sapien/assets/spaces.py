@@ -2,9 +2,12 @@
 
 Derived from the collision pieces the simulation uses (body hollow-decomposed, doors shut), not from the
 visual mesh: see `assets/cavities.py`. A compartment is kept when a food item fits in it and some door
-covers its front; its doors are those whose shut panel covers a real share of its front face.
+covers its front; its doors are those whose shut panel covers a real share of its front face. Where a
+level of a cavity holds no compartment, or no cavity is enclosed at all, `find_compartments` says why
+(`why_not`), for `pigi assets check`.
 """
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -59,9 +62,11 @@ def find_compartments(
     doors: dict[str, list[trimesh.Trimesh]],
     front: np.ndarray,
     scale: float,
+    why_not: list[str] | None = None,
 ) -> list[Compartment]:
     """Compartments enclosed by the body's and the shut doors' pieces (model units; `scale` metres per
-    unit): each level of each enclosed cavity, split between the doors in front of it."""
+    unit): each level of each enclosed cavity, split between the doors in front of it. `why_not`, if
+    given, gets a line for each level (or cavity, or the whole model) that holds none, saying why."""
     every = [*body, *(p for ps in doors.values() for p in ps)]
     extent = float(np.max(np.max([p.bounds[1] for p in every], axis=0) - np.min([p.bounds[0] for p in every], axis=0)))
     pitch = raster_pitch(extent, scale)
@@ -74,18 +79,37 @@ def find_compartments(
         name: (np.min([p.bounds[0] for p in ps], axis=0), np.max([p.bounds[1] for p in ps], axis=0))
         for name, ps in doors.items()
     }
+    notes: list[str] = [] if why_not is None else why_not
+    bottom = float(min(p.bounds[0][2] for p in every))
     out = []
-    for region in cavities.compartments(inner, cells**3):
-        for level_lo, level_hi in _levels(region, occupied, cells):
+    regions = cavities.compartments(inner, cells**3)
+    levels = 0
+
+    def name(lo: np.ndarray, hi: np.ndarray) -> str:
+        return _name(grid, lo, hi, bottom, scale)
+
+    for region in regions:
+        for level_lo, level_hi in _levels(region, occupied, cells, notes, name):
+            levels += 1
             lo, hi = grid.box(level_lo, level_hi)
             lo[2] = _floor_top(body, lo, hi, pitch)
-            for door, (blo, bhi) in behind_doors(lo, hi, door_bounds, front).items():
+            level = name(level_lo, level_hi)
+            fronted = behind_doors(lo, hi, door_bounds, front)
+            if not fronted:
+                notes.append(f"{level}: no door covers {FRONT_SHARE:.0%} of its front")
+            for door, (blo, bhi) in fronted.items():
                 blo, bhi = blo + MARGIN / scale, bhi - MARGIN / scale
                 # A split between stacked doors where no partition is modelled leaves the upper part
                 # over nothing: food put there would fall, so it is no compartment.
-                if np.all(bhi - blo >= side) and support_share(body, blo, bhi, FLOOR_BAND * pitch) >= MIN_SUPPORT:
+                if np.any(bhi - blo < side):
+                    notes.append(f"{level}, behind {door}: {_size(bhi - blo, scale)}, under {MIN_SIDE * 100:.0f} cm")
+                elif (share := support_share(body, blo, bhi, FLOOR_BAND * pitch)) < MIN_SUPPORT:
+                    notes.append(f"{level}, behind {door}: {share:.0%} of its floor rests on the body's pieces")
+                else:
                     opening = front_opening(body, blo, bhi, front, pitch)
                     out.append(Compartment(blo, bhi, (door,), int(region.sum()), opening))
+    if not levels:
+        notes.append(_no_cavity(body, grid, occupied, inner, scale))
     lateral = np.cross(np.array([0.0, 0.0, 1.0]), front)
     # Bottom first, then from the left as seen from outside.
     return sorted(out, key=lambda c: (round(float(c.lo[2]), 6), -float((c.lo + c.hi) @ lateral)))
@@ -148,10 +172,18 @@ def _floor_top(body: list[trimesh.Trimesh], lo: np.ndarray, hi: np.ndarray, pitc
     return max(tops, default=float(lo[2]))
 
 
-def _levels(region: np.ndarray, occupied: np.ndarray, cells: int, most: int = 8) -> list[tuple[np.ndarray, np.ndarray]]:
+def _levels(
+    region: np.ndarray,
+    occupied: np.ndarray,
+    cells: int,
+    notes: list[str],
+    name: Callable[[np.ndarray, np.ndarray], str],
+    most: int = 8,
+) -> list[tuple[np.ndarray, np.ndarray]]:
     """Disjoint boxes of a compartment's free region, largest first, each resting on collision pieces
     (`_floor`) and at least `cells` along every axis: a shelf that does not span the compartment still
-    makes two levels, and a box over a floor that steps down reaches down to it."""
+    makes two levels, and a box over a floor that steps down reaches down to it. Boxes that rest on too
+    little, and the cavity's first box too small to be a level, go to `notes` (`name` names a box)."""
     left = region.copy()
     out: list[tuple[np.ndarray, np.ndarray]] = []
     for _ in range(4 * most):
@@ -159,13 +191,54 @@ def _levels(region: np.ndarray, occupied: np.ndarray, cells: int, most: int = 8)
             break
         lo, hi = cavities.largest_box(left)
         if np.any(hi - lo < cells):
+            if not out:
+                notes.append(f"{name(lo, hi)}: the cavity's largest free box, too small for food")
             break
         flo, fhi = _floor(left, occupied, lo, hi)
         if np.all(fhi - flo >= cells):
             out.append((flo, fhi))
             left[flo[0] : fhi[0], flo[1] : fhi[1], flo[2] : fhi[2]] = False
+        elif np.all(flo == fhi):
+            notes.append(f"{name(lo, hi)}: rests on no collision piece")
+        else:
+            notes.append(f"{name(lo, hi)}: its floor is stepped; the part on one level is {name(flo, fhi)}")
         left[lo[0] : hi[0], lo[1] : hi[1], lo[2] : hi[2]] = False  # not again, resting or not
     return out
+
+
+def _size(size: np.ndarray, scale: float) -> str:
+    return " x ".join(f"{100 * scale * float(v):.0f}" for v in size) + " cm"
+
+
+def _name(grid: cavities.Grid, lo: np.ndarray, hi: np.ndarray, bottom: float, scale: float) -> str:
+    """A box of cells as a level: its heights above the model's lowest point and its size, in metres."""
+    wlo, whi = grid.box(lo, hi)
+    return f"level {scale * (wlo[2] - bottom):.2f}-{scale * (whi[2] - bottom):.2f} m ({_size(whi - wlo, scale)})"
+
+
+def _no_cavity(
+    body: list[trimesh.Trimesh], grid: cavities.Grid, occupied: np.ndarray, inner: np.ndarray, scale: float
+) -> str:
+    """Why nothing a food item fits in is enclosed: the body's pieces fill its inside, or the outside
+    reaches in (an opening wider than the two cells `cavities.interior` counts as shut)."""
+    blo, bhi = np.min([p.bounds[0] for p in body], axis=0), np.max([p.bounds[1] for p in body], axis=0)
+    lo = np.clip(grid.cell_of(blo), 0, None)
+    hi = np.minimum(grid.cell_of(bhi) + 1, grid.shape)
+    box = (slice(lo[0], hi[0]), slice(lo[1], hi[1]), slice(lo[2], hi[2]))
+    free = float(np.mean(~occupied[box]))
+    litres = 1000 * float(inner.sum()) * (grid.pitch * scale) ** 3
+    gap = 2 * grid.pitch * scale * 1000
+    if free < 0.1:
+        return f"the body's collision pieces fill {1 - free:.0%} of its bounds: nothing is enclosed"
+    if litres < 0.05:
+        return (
+            f"{free:.0%} of the body's bounds is free and none of it is enclosed with the doors shut: the outside "
+            f"reaches in (an opening wider than {gap:.0f} mm)"
+        )
+    return (
+        f"{free:.0%} of the body's bounds is free, {litres:.1f} litres of it enclosed with the doors shut (in "
+        f"cavities too small for food); the outside reaches in to the rest (an opening wider than {gap:.0f} mm)"
+    )
 
 
 def _floor(region: np.ndarray, occupied: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

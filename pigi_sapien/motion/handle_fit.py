@@ -4,7 +4,10 @@
 The handle is what `assets/handles.py` found: a box across the door and the height it stands out of the
 door's surface around it. The collision pieces inside that box make it up; the pads go either side of
 them with the fingertips DOOR_CLEARANCE short of that surface, closing across the handle's narrower side
-(a vertical bar from the sides, a horizontal one from above and below).
+(a vertical bar from the sides, a horizontal one from above and below). Where the handle is too wide
+there for the open hand (a bar on a mounting plate, a grip that flares towards the door), the fingertips
+are held farther out, DEPTH_STEP at a time, as long as the pads still hold MIN_HOLD of it: the hand grips
+the narrower part further from the door.
 """
 
 from dataclasses import dataclass
@@ -24,6 +27,7 @@ HANDLE_PLAY = 0.0015  # metres
 # Metres around the handle's box within which collision pieces count as the handle: the relief grids of
 # the handle finder (3 mm) and of the collision pieces (5 mm) each round its extent.
 HANDLE_MARGIN = 0.009
+DEPTH_STEP = 0.002  # metres the fingertips move out from the door at a time when the handle is too wide
 
 
 @dataclass
@@ -56,16 +60,23 @@ def fit_handle(pieces: list[np.ndarray], door: Door, front: np.ndarray, motion: 
     if not handle:
         return "no collision piece makes up the handle"
     points = np.concatenate([hull_surface(p, 400) for p in handle])
-    origin = point + (surface + fingers.PAD_X[1] + DOOR_CLEARANCE - float(point @ n)) * n
-    fits = []
-    for up in (np.array([0.0, 0.0, 1.0]), np.cross(np.array([0.0, 0.0, 1.0]), n)):
-        fitted = closing_width(points, frame(-n, up, origin))
-        if fitted is not None:
-            fits.append(fitted)
-    if not fits:
+    widest = None
+    for out in np.arange(0.0, proud, DEPTH_STEP):
+        origin = point + (surface + fingers.PAD_X[1] + DOOR_CLEARANCE + out - float(point @ n)) * n
+        fits = []
+        for up in (np.array([0.0, 0.0, 1.0]), np.cross(np.array([0.0, 0.0, 1.0]), n)):
+            fitted = closing_width(points, frame(-n, up, origin))
+            if fitted is not None:
+                fits.append(fitted)
+        if not fits:
+            break  # the pads would hold too little of it from here out
+        pose, closed = min(fits, key=lambda f: f[1])  # close across the handle's narrower side
+        opening = open_for(closed)
+        if opening is not None:
+            return HandleGrasp(pose, closed + HANDLE_PLAY, opening)
+        widest = closed if widest is None else min(widest, closed)
+    if widest is None:
         return f"handle too shallow for the fingers ({proud * 1000:.0f} mm proud)"
-    pose, closed = min(fits, key=lambda f: f[1])  # close across the handle's narrower side
-    opening = open_for(closed)
-    if opening is None:
-        return "handle too wide for the fingers"
-    return HandleGrasp(pose, closed + HANDLE_PLAY, opening)
+    width = 2 * (widest - fingers.FACE_INSET - fingers.TOUCH)
+    most = 2 * (fingers.FINGER_MAX - fingers.CLEARANCE - fingers.FACE_INSET - fingers.TOUCH)
+    return f"handle too wide for the fingers ({width * 1000:.0f} mm at its narrowest, the hand takes {most * 1000:.0f})"

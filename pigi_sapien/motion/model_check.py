@@ -48,6 +48,7 @@ class ModelReport:
     size: tuple[float, float, float]  # metres, closed
     doors: list[DoorReport] = field(default_factory=list)
     spaces: list[SpaceReport] = field(default_factory=list)
+    not_spaces: list[str] = field(default_factory=list)  # levels that hold no compartment, and why
     verdict: str = "plannable"
 
     @property
@@ -79,6 +80,7 @@ def check_model(entry: CatalogEntry) -> ModelReport:
         w, d, h = (float(v) for v in space.box.size)
         hand = space.reach_height >= HAND_ROOM
         report.spaces.append(SpaceReport(space.name, (w, d, h), floor, space.doors, free, space.opening, hand))
+    report.not_spaces = list(geometry.space_notes)
     report.verdict = _verdict(report)
     return report
 
@@ -117,4 +119,5 @@ def format_report(report: ModelReport) -> str:
             + f"opening {space.opening:.2f} m, "
             + ("room for the hand" if space.hand else f"too low for the hand ({HAND_ROOM:.2f} m)")
         )
+    lines += [f"  no compartment: {note}" for note in report.not_spaces]
     return "\n".join(lines)

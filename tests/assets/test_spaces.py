@@ -84,6 +84,7 @@ def test_no_compartment_behind_a_door_with_no_floor_behind_it() -> None:
     geometry = entry_geometry(fridge_entry("Fridge/11846"))
     assert [s.doors for s in geometry.spaces] == [("door2",)]
     assert geometry.spaces[0].box.size[2] > 0.8
+    assert any("behind door1" in n and "rests on the body" in n for n in geometry.space_notes), geometry.space_notes
 
 
 def test_behind_doors_splits_a_box_between_neighbouring_doors() -> None:
