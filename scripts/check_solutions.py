@@ -4,7 +4,9 @@
 Prints, per task: problems solved, solutions with any robot-scene contact, solutions with a self-contact
 deeper than 1 mm and the deepest one, the deepest finger penetration into food and into a handle, and
 solutions breaking a limit.
-Run: `.venv/bin/python scripts/check_solutions.py --problems 20` (about 10 minutes per task on 2 cores).
+Run: `.venv/bin/python scripts/check_solutions.py --problems 20` (about 10 minutes per task on 2 cores);
+`--reuse` checks the solutions already in OUT again instead of planning them (after a change to the checker,
+or to resume) and plans only the problems that have none.
 """
 
 import argparse
@@ -17,25 +19,27 @@ from pigi_sapien.jobs import run_jobs
 
 REPO = Path(__file__).resolve().parents[1]
 TASKS = ("one_fridge_table_pick", "two_fridge_pick", "one_fridge_table_in", "two_fridge_in")
+REAL_TASKS = ("one_fridge_table_in_real", "two_fridge_in_real")  # need ../shared/partnet_mobility
 
 
 class CheckWorker:
     """A long-lived worker (`pigi_sapien.jobs`); each problem is planned by its own `pigi plan` process."""
 
-    def run(self, job: tuple[str, int, str]) -> dict[str, object]:
+    def run(self, job: tuple[str, int, str, bool]) -> dict[str, object]:
         return run_one(job)
 
 
-def run_one(job: tuple[str, int, str]) -> dict[str, object]:
+def run_one(job: tuple[str, int, str, bool]) -> dict[str, object]:
     sys.path.insert(0, str(REPO))
     from tests.motion.replay_check import check_solution
 
-    task, seed, out = job
+    task, seed, out, reuse = job
     folder = Path(out) / f"{task}-{seed}"
-    cmd = [sys.executable, "-m", "pigi_sapien.cli.main", "plan", f"tasks/{task}.yaml", "--seed", str(seed)]
-    done = subprocess.run([*cmd, "--no-gif", "--out", str(folder)], capture_output=True, text=True, cwd=REPO)
-    if done.returncode != 0:
-        return {"task": task, "seed": seed, "solved": False}
+    if not (reuse and (folder / "trajectory.json").is_file()):
+        cmd = [sys.executable, "-m", "pigi_sapien.cli.main", "plan", f"tasks/{task}.yaml", "--seed", str(seed)]
+        done = subprocess.run([*cmd, "--no-gif", "--out", str(folder)], capture_output=True, text=True, cwd=REPO)
+        if done.returncode != 0:
+            return {"task": task, "seed": seed, "solved": False}
     report = check_solution(folder)
     return {
         "task": task,
@@ -55,9 +59,14 @@ def main() -> None:
     parser.add_argument("--problems", type=int, default=20)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--out", default="outputs/check_solutions")
-    parser.add_argument("--tasks", nargs="*", default=list(TASKS))
+    parser.add_argument("--tasks", nargs="*", default=None, help="default: the four tasks and the two real ones")
+    parser.add_argument("--reuse", action="store_true", help="check the solutions already in OUT, plan the rest")
     args = parser.parse_args()
-    jobs = [(t, s, args.out) for t in args.tasks for s in range(args.problems)]
+    if args.tasks is None:
+        from pigi_sapien.paths import shared_partnet_dir
+
+        args.tasks = [*TASKS, *(REAL_TASKS if shared_partnet_dir() is not None else ())]
+    jobs = [(t, s, args.out, args.reuse) for t in args.tasks for s in range(args.problems)]
     results = list(run_jobs(CheckWorker, (), jobs, args.workers))
     (Path(args.out) / "results.json").write_text(json.dumps(results, indent=1) + "\n")
     print(

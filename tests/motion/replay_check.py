@@ -62,13 +62,28 @@ def _visual_mesh(entity: sapien.Entity) -> trimesh.Trimesh | None:
     meshes = []
     for shape in body.render_shapes:
         local = shape.local_pose.to_transformation_matrix()
-        scale = np.asarray(shape.scale) if hasattr(shape, "scale") else np.ones(3)
+        scale = _vertex_scale(shape)
         for part in shape.parts:
             v = np.asarray(part.vertices, dtype=float) * scale
             meshes.append(
                 trimesh.Trimesh(v @ local[:3, :3].T + local[:3, 3], np.asarray(part.triangles), process=False)
             )
     return trimesh.util.concatenate(meshes) if meshes else None
+
+
+def _vertex_scale(shape: sapien.render.RenderShape) -> np.ndarray:
+    """What a render shape's part vertices are multiplied by to give metres in its frame: a mesh's or a
+    plane's scale; SAPIEN's primitives keep a unit shape (a box's corners at +-1, a sphere of radius 1, a
+    cylinder of radius and half length 1 along x) and their size apart; a capsule's vertices are in metres."""
+    if isinstance(shape, sapien.render.RenderShapeBox):
+        return np.asarray(shape.half_size, dtype=float)
+    if isinstance(shape, sapien.render.RenderShapeSphere):
+        return np.full(3, float(shape.radius))
+    if isinstance(shape, sapien.render.RenderShapeCylinder):
+        return np.array([shape.half_length, shape.radius, shape.radius], dtype=float)
+    if isinstance(shape, sapien.render.RenderShapeCapsule):
+        return np.ones(3)
+    return np.asarray(shape.scale, dtype=float)
 
 
 def _body(name: str, entity: sapien.Entity) -> _Body | None:
@@ -186,9 +201,14 @@ def _touch(a: _Body, ma: np.ndarray, b: _Body, mb: np.ndarray) -> bool:
     return bool(fcl.collide(a.obj, b.obj, fcl.CollisionRequest()).is_collision())
 
 
-def _parse_values(plan: dict) -> tuple[dict[str, sapien.Pose], dict[str, sapien.Pose]]:  # type: ignore[type-arg]
-    """Grasps (in the food's frame) and placements of each food, from plan.json's bound values."""
-    grasps, places = {}, {}
+Poses = dict[str, list[sapien.Pose]]
+
+
+def _parse_values(plan: dict) -> tuple[Poses, dict[str, list[sapien.Pose | None]]]:  # type: ignore[type-arg]
+    """Grasps (in the food's frame) and placements of each food in the plan's order (a food picked twice is
+    held by two grasps), from plan.json's bound values."""
+    grasps: dict[str, list[sapien.Pose]] = {}
+    places: dict[str, list[sapien.Pose | None]] = {}
     for action in plan["actions"]:
         name, rest = action.split("(", 1)
         if ";" not in rest:
@@ -198,10 +218,10 @@ def _parse_values(plan: dict) -> tuple[dict[str, sapien.Pose], dict[str, sapien.
         symbols = [v.strip() for v in values.split(",")]
         if name == "pick":
             g = plan["values"][symbols[2]]
-            grasps[food] = sapien.Pose(g[:3], g[3:7])
-        if name == "place" and symbols[0] in plan["values"]:
-            p = plan["values"][symbols[0]]
-            places[food] = sapien.Pose(p[:3], p[3:7])
+            grasps.setdefault(food, []).append(sapien.Pose(g[:3], g[3:7]))
+        if name == "place":  # a placement not bound by the plan (none here so far) leaves the food as let go
+            p = plan["values"].get(symbols[0])
+            places.setdefault(food, []).append(sapien.Pose(p[:3], p[3:7]) if p is not None else None)
     return grasps, places
 
 
@@ -225,6 +245,7 @@ def check_solution(folder: Path) -> Report:
     segments = trajectory["segments"]
     pulls = {i for i, s in enumerate(segments) if s.get("door")}
     held_before: str | None = None
+    grasp = sapien.Pose()
     for index, segment in enumerate(segments):
         times = np.asarray(segment["times"], dtype=float)
         positions = np.asarray(segment["positions"], dtype=float)
@@ -242,9 +263,13 @@ def check_solution(folder: Path) -> Report:
         pulled = {segments[i]["door"][0] + ":" + _door_name(built, segments[i]["door"]) for i in near_pull}
         held = segment["held"]
         # Let go: the food stays between the opening fingers, then rests where it settled (plan.json).
-        if held_before and not held and segment["kind"] != "release" and held_before in places:
-            built.actors[held_before].set_pose(places[held_before])
+        if held_before and not held and segment["kind"] != "release":
+            placed = places[held_before].pop(0) if places.get(held_before) else None
+            if placed is not None:
+                built.actors[held_before].set_pose(placed)
             held_before = None
+        if held and held != held_before:
+            grasp = grasps[held].pop(0)  # a new hold: the next pick's grasp
         held_before = held or held_before
         ts = np.r_[np.arange(0.0, times[-1], STEP), times[-1]] if times[-1] > 0 else np.zeros(1)
         for t in ts:
@@ -259,7 +284,7 @@ def check_solution(folder: Path) -> Report:
                 )
                 art.set_qpos(qd)
             if held:
-                built.actors[held].set_pose(gripper.entity_pose * grasps[held].inv())
+                built.actors[held].set_pose(gripper.entity_pose * grasp.inv())
             report.samples += 1
             _check_sample(report, segment["kind"], held, pulled, robot_bodies, scene_bodies, foods)
             _check_self(report, segment["kind"], robot_bodies, self_pairs)

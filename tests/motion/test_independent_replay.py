@@ -66,3 +66,51 @@ def test_a_pick_behind_a_door_pushed_on_is_physically_faithful(tmp_path: Path, s
             break
     assert "push" in kinds, f"no plan of seeds 0-2 pushed a door on: {kinds}"
     _assert_faithful(folder)
+
+
+def test_the_checker_sizes_primitive_visual_shapes() -> None:
+    """Some real models draw a part as a URDF box (Fridge/11299's and Fridge/10905's handle links): SAPIEN keeps
+    a primitive's vertices for a unit shape, so the checker must scale them by the shape's own size, or a
+    10 cm box becomes a 2 m one that every robot link touches."""
+    import numpy as np
+    import sapien
+
+    from tests.motion.replay_check import _vertex_scale
+
+    material = sapien.render.RenderMaterial()
+    shapes = {
+        (0.1, 0.2, 0.02): sapien.render.RenderShapeBox([0.05, 0.1, 0.01], material),
+        (0.06, 0.06, 0.06): sapien.render.RenderShapeSphere(0.03, material),
+        (0.3, 0.08, 0.08): sapien.render.RenderShapeCylinder(0.04, 0.15, material),
+        (0.38, 0.08, 0.08): sapien.render.RenderShapeCapsule(0.04, 0.15, material),
+    }
+    for size, shape in shapes.items():
+        vertices = np.concatenate([np.asarray(p.vertices) for p in shape.parts]) * _vertex_scale(shape)
+        assert np.allclose(np.ptp(vertices, axis=0), size, atol=1e-3), (type(shape).__name__, np.ptp(vertices, axis=0))
+
+
+def test_a_food_picked_twice_is_held_by_each_pick_s_own_grasp() -> None:
+    """Placed on a table and picked again, a food is held by the second pick's grasp only in the second hold:
+    the checker keeps each food's grasps and placements in the plan's order."""
+    from tests.motion.replay_check import _parse_values
+
+    plan = {
+        "actions": [
+            "move(q0, q1*)",
+            "pick(butter1, fridge2:space1; p1, q1*, g1*, t1*)",
+            "place(butter1, table1; p1*, q2*, g1*, t2*)",
+            "pick(butter1, table1; p1*, q4*, g3*, t4*)",
+            "place(butter1, fridge1:space3; p2*, q5*, g3*, t5*)",
+        ],
+        "values": {
+            "g1*": [0.0, 0.0, 0.036, 1.0, 0.0, 0.0, 0.0],
+            "g3*": [0.018, 0.002, 0.037, 0.0, 0.0, 0.0, 1.0],
+            "p1*": [0.4, -0.2, 0.8, 1.0, 0.0, 0.0, 0.0],
+            "p2*": [0.2, 0.2, 1.0, 1.0, 0.0, 0.0, 0.0],
+        },
+    }
+    import numpy as np
+
+    grasps, places = _parse_values(plan)
+    assert np.allclose([g.p for g in grasps["butter1"]], [[0.0, 0.0, 0.036], [0.018, 0.002, 0.037]])
+    assert np.allclose([p.p for p in places["butter1"] if p is not None], [[0.4, -0.2, 0.8], [0.2, 0.2, 1.0]])
