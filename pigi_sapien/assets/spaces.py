@@ -101,10 +101,11 @@ def find_compartments(
                 blo, bhi = blo + MARGIN / scale, bhi - MARGIN / scale
                 # A split between stacked doors where no partition is modelled leaves the upper part
                 # over nothing: food put there would fall, so it is no compartment.
+                part = f"{level}, behind {door} {_heights(blo, bhi, bottom, scale)}"
                 if np.any(bhi - blo < side):
-                    notes.append(f"{level}, behind {door}: {_size(bhi - blo, scale)}, under {MIN_SIDE * 100:.0f} cm")
+                    notes.append(f"{part}: {_size(bhi - blo, scale)}, under {MIN_SIDE * 100:.0f} cm")
                 elif (share := support_share(body, blo, bhi, FLOOR_BAND * pitch)) < MIN_SUPPORT:
-                    notes.append(f"{level}, behind {door}: {share:.0%} of its floor rests on the body's pieces")
+                    notes.append(f"{part}: {share:.0%} of its floor rests on the body's pieces")
                 else:
                     opening = front_opening(body, blo, bhi, front, pitch)
                     out.append(Compartment(blo, bhi, (door,), int(region.sum()), opening))
@@ -191,7 +192,9 @@ def _levels(
             break
         lo, hi = cavities.largest_box(left)
         if np.any(hi - lo < cells):
-            if not out:
+            # A cavity as wide and deep (or tall) as a level but too low (or shallow) for food is a level
+            # without a compartment; a slot or a gap between pieces is not worth a line.
+            if not out and np.sum(hi - lo >= cells) >= 2:
                 notes.append(f"{name(lo, hi)}: the cavity's largest free box, too small for food")
             break
         flo, fhi = _floor(left, occupied, lo, hi)
@@ -210,10 +213,14 @@ def _size(size: np.ndarray, scale: float) -> str:
     return " x ".join(f"{100 * scale * float(v):.0f}" for v in size) + " cm"
 
 
+def _heights(lo: np.ndarray, hi: np.ndarray, bottom: float, scale: float) -> str:
+    return f"{scale * (lo[2] - bottom):.2f}-{scale * (hi[2] - bottom):.2f} m"
+
+
 def _name(grid: cavities.Grid, lo: np.ndarray, hi: np.ndarray, bottom: float, scale: float) -> str:
     """A box of cells as a level: its heights above the model's lowest point and its size, in metres."""
     wlo, whi = grid.box(lo, hi)
-    return f"level {scale * (wlo[2] - bottom):.2f}-{scale * (whi[2] - bottom):.2f} m ({_size(whi - wlo, scale)})"
+    return f"level {_heights(wlo, whi, bottom, scale)} ({_size(whi - wlo, scale)})"
 
 
 def _no_cavity(
