@@ -7,10 +7,15 @@ and code version, is left out). A change meant to make labelling faster without 
 
 The scene of a problem is sampled again from its seed, so run it on a machine of the generating kind: settling
 steps PhysX, whose last bits differ between CPUs (`scripts/check_scenes.py` says whether a machine re-samples
-a dataset's scenes as recorded). Exit 1 when any file differs.
+a dataset's scenes as recorded). `--recorded` labels the committed scenes themselves instead (on any machine),
+which is how a change meant to alter labels is measured: it prints how many skeletons' labels changed, and
+which. Exit 1 when any file differs.
+
+    .venv/bin/python scripts/check_labels.py datasets/two_fridge_in/test_real --seeds 100000 100001 --recorded
 """
 
 import argparse
+import json
 import sys
 import tempfile
 from pathlib import Path
@@ -28,11 +33,19 @@ def _label_texts(folder: DatasetFolder, seed: int) -> dict[str, str]:
     return {name: read_text(where / stored_name(name)) for name in LABEL_FILES if (where / stored_name(name)).exists()}
 
 
+def _skeleton_labels(text: str | None) -> dict[str, tuple[int, str]]:
+    """Each skeleton's label and reason, by its compact form, from a `skeletons.json`."""
+    if text is None:
+        return {}
+    return {k["compact"]: (int(k["label"]), str(k.get("reason", ""))) for k in json.loads(text)["skeletons"]}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("dataset", type=Path)
     parser.add_argument("--seeds", type=int, nargs="+", required=True, help="committed problems to relabel")
     parser.add_argument("--workers", type=int, default=1)
+    parser.add_argument("--recorded", action="store_true", help="label the committed scenes, not re-sampled ones")
     args = parser.parse_args()
     committed = open_dataset(args.dataset)
     recorded = committed.identity
@@ -43,18 +56,29 @@ def main() -> None:
         parser.exit(2, f"{args.dataset} has no problems {missing}\n")
     config = TaskConfig.model_validate(recorded["task"])
     settings = LabelSettings(**recorded["settings"])
-    differ = 0
+    scenes = {seed: committed.read(seed).spec_json for seed in args.seeds} if args.recorded else None
+    differ = skeletons = flipped = 0
     with (
         tempfile.TemporaryDirectory() as tmp,
-        create_or_resume(str(Path(tmp) / "ds"), identity(config, min(args.seeds), settings)) as folder,
+        create_or_resume(str(Path(tmp) / "ds"), identity(config, min(args.seeds), settings, scenes)) as folder,
     ):
-        generate(folder, config, sorted(args.seeds), settings, args.workers, progress=False)
+        generate(folder, config, sorted(args.seeds), settings, args.workers, progress=False, scenes=scenes)
         for seed in sorted(args.seeds):
             mine, theirs = _label_texts(folder, seed), _label_texts(committed, seed)
             changed = [name for name in LABEL_FILES if mine.get(name) != theirs.get(name)]
             differ += bool(changed)
             print(f"{args.dataset} {seed}: " + (f"DIFFERENT ({', '.join(changed)})" if changed else "identical"))
+            new, old = _skeleton_labels(mine.get("skeletons.json")), _skeleton_labels(theirs.get("skeletons.json"))
+            skeletons += len(old)
+            for compact in sorted(set(new) & set(old)):
+                if new[compact][0] != old[compact][0]:
+                    flipped += 1
+                    was, now = old[compact][1] or "bound", new[compact][1] or "bound"
+                    print(f"    {old[compact][0]} -> {new[compact][0]}: {compact} (was: {was}; now: {now})")
+            if set(new) != set(old):
+                print(f"    the skeletons differ: {len(set(new) ^ set(old))} in one of the two only")
     print(f"{len(args.seeds) - differ} of {len(args.seeds)} problems labelled as recorded")
+    print(f"{flipped} of {skeletons} skeleton labels changed")
     sys.exit(1 if differ else 0)
 
 

@@ -273,9 +273,13 @@ def bind_place(
         ctx.world.detach()
         settled = _settles(ctx, food, placement, away_q)
         # Let go, the food drops its few millimetres and settles long before the hand is back out: the
-        # retreat must clear it where it came to rest.
+        # rise and the retreat must clear it where it came to rest (a round food rolls a few millimetres,
+        # into the path of the open fingers going back).
         ctx.world.sync([food])
-        if settled and straight_path(ctx.world, open_q, risen_q)[0] is None:
+        if settled and (
+            straight_path(ctx.world, open_q, risen_q)[0] is None
+            or straight_path(ctx.world, risen_q, away_q)[0] is None
+        ):
             settled, why = False, "retreat hits the settled food"
         else:
             why = "unstable placement"

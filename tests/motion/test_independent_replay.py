@@ -45,6 +45,13 @@ def test_solved_pick_and_place_plans_are_physically_faithful(tmp_path: Path, tas
     _assert_faithful(_solve(tmp_path, task, seed))
 
 
+@pytest.mark.slow
+def test_the_retreat_clears_a_placed_food_where_it_settled(tmp_path: Path) -> None:
+    """one_fridge_table_in seed 12: the tomato put in the fridge rolls a few millimetres as it settles; the hand
+    going back out passed 7 mm through it when only the rise was checked against its settled pose."""
+    _assert_faithful(_solve(tmp_path, "one_fridge_table_in", 12))
+
+
 def test_a_pick_behind_a_door_pushed_on_is_physically_faithful(tmp_path: Path, shared_partnet: Path) -> None:
     """A full-size real fridge on the floor, its doors shut, food inside: the plan pulls the door, pushes it
     on with the fingertips on its inner face (`motion/push.py`) and picks the food; replayed, the hand
