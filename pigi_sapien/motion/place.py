@@ -277,8 +277,7 @@ def bind_place(
         # into the path of the open fingers going back).
         ctx.world.sync([food])
         if settled and (
-            straight_path(ctx.world, open_q, risen_q)[0] is None
-            or straight_path(ctx.world, risen_q, away_q)[0] is None
+            straight_path(ctx.world, open_q, risen_q)[0] is None or straight_path(ctx.world, risen_q, away_q)[0] is None
         ):
             settled, why = False, "retreat hits the settled food"
         else:
