@@ -4,7 +4,8 @@
 Prints, per task: problems solved, solutions with any robot-scene contact, solutions with a self-contact
 deeper than 1 mm and the deepest one, the deepest finger penetration into food and into a handle, and
 solutions breaking a limit.
-Run: `.venv/bin/python scripts/check_solutions.py --problems 20` (about 10 minutes per task on 2 cores);
+Run: `.venv/bin/python scripts/check_solutions.py --problems 20` (on 2 cores a few minutes per generated task, about
+30 per real one);
 `--reuse` checks the solutions already in OUT again instead of planning them (after a change to the checker,
 or to resume) and plans only the problems that have none.
 """
