@@ -65,6 +65,11 @@ def closing_width(points: np.ndarray, grasp: sapien.Pose) -> tuple[sapien.Pose, 
     return fitted, (hi - lo) / 2 + FACE_INSET + TOUCH
 
 
+def held_width(closed: float) -> float:
+    """The width of an object the pads touch at finger joint `closed` (the inverse of `closing_width`'s joint)."""
+    return 2 * (closed - FACE_INSET - TOUCH)
+
+
 def open_for(closed: float) -> float | None:
     """The finger joint value that clears an object the pads close to at `closed`, if the hand opens that far."""
     wide = closed + CLEARANCE

@@ -17,7 +17,7 @@ import sapien
 
 from pigi_sapien.assets.geometry import Door
 from pigi_sapien.motion import fingers
-from pigi_sapien.motion.fingers import closing_width, hull_surface, open_for
+from pigi_sapien.motion.fingers import closing_width, held_width, hull_surface, open_for
 from pigi_sapien.motion.grasps import frame
 
 DOOR_CLEARANCE = 0.005  # metres between the fingertips and the door's surface around the handle
@@ -60,7 +60,7 @@ def fit_handle(pieces: list[np.ndarray], door: Door, front: np.ndarray, motion: 
     if not handle:
         return "no collision piece makes up the handle"
     points = np.concatenate([hull_surface(p, 400) for p in handle])
-    widest = None
+    narrowest = None  # the finger joint closing on the handle where it is narrowest, if never narrow enough
     for out in np.arange(0.0, proud, DEPTH_STEP):
         origin = point + (surface + fingers.PAD_X[1] + DOOR_CLEARANCE + out - float(point @ n)) * n
         fits = []
@@ -74,9 +74,8 @@ def fit_handle(pieces: list[np.ndarray], door: Door, front: np.ndarray, motion: 
         opening = open_for(closed)
         if opening is not None:
             return HandleGrasp(pose, closed + HANDLE_PLAY, opening)
-        widest = closed if widest is None else min(widest, closed)
-    if widest is None:
+        narrowest = closed if narrowest is None else min(narrowest, closed)
+    if narrowest is None:
         return f"handle too shallow for the fingers ({proud * 1000:.0f} mm proud)"
-    width = 2 * (widest - fingers.FACE_INSET - fingers.TOUCH)
-    most = 2 * (fingers.FINGER_MAX - fingers.CLEARANCE - fingers.FACE_INSET - fingers.TOUCH)
+    width, most = held_width(narrowest), held_width(fingers.FINGER_MAX - fingers.CLEARANCE)  # `open_for`'s bound
     return f"handle too wide for the fingers ({width * 1000:.0f} mm at its narrowest, the hand takes {most * 1000:.0f})"

@@ -207,7 +207,7 @@ Poses = dict[str, list[sapien.Pose]]
 def _parse_values(plan: dict) -> tuple[Poses, dict[str, list[sapien.Pose | None]]]:  # type: ignore[type-arg]
     """Grasps (in the food's frame) and placements of each food in the plan's order (a food picked twice is
     held by two grasps), from plan.json's bound values."""
-    grasps: dict[str, list[sapien.Pose]] = {}
+    grasps: Poses = {}
     places: dict[str, list[sapien.Pose | None]] = {}
     for action in plan["actions"]:
         name, rest = action.split("(", 1)
