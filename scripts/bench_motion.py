@@ -32,7 +32,7 @@ from pigi_sapien.motion.refine import BoundPlan, sample_plan
 from pigi_sapien.motion.rrt import RRTSettings
 from pigi_sapien.paths import TASKS_DIR
 from pigi_sapien.planning.forbid_search import ForbidSearch
-from pigi_sapien.robot.fetch import ARM_JOINTS, BASE_JOINTS, TUCKED_ARM
+from pigi_sapien.robot.model import FETCH
 from pigi_sapien.world.realise import realise
 
 
@@ -231,16 +231,16 @@ def ompl(hard: list[tuple[Context, MoveQuery]]) -> None:
 def staged(ctx: Context, move: MoveQuery, rng: np.random.Generator) -> np.ndarray | None:
     """The alternative `plan_path` does not use: fold the arm (base fixed), drive, unfold; else whole body."""
     world = ctx.world
-    arm = np.array([world.index(j) for j in ARM_JOINTS])
+    arm = np.array([world.index(j) for j in FETCH.group("arm")])
     here, there = move.start.copy(), move.goal.copy()
-    here[arm] = there[arm] = TUCKED_ARM
+    here[arm] = there[arm] = FETCH.keyframe("tucked").values(FETCH.group("arm"))
     stage = RRTSettings(resolution=paths.SWEEP_STEP, max_iterations=200)
     if not (world.collisions(here) or world.collisions(there)):
         legs = []
         for joints, a, b in (
-            (ARM_JOINTS, move.start, here),
-            ((*BASE_JOINTS, "torso_lift_joint"), here, there),
-            (ARM_JOINTS, there, move.goal),
+            (FETCH.group("arm"), move.start, here),
+            (FETCH.joints("base", "torso"), here, there),
+            (FETCH.group("arm"), there, move.goal),
         ):
             leg = paths.GroupPlanner(world, joints, rng).plan(a, b, stage)
             if leg is None:

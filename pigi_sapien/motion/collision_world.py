@@ -20,7 +20,8 @@ import sapien
 from mplib.pymp.collision_detection import fcl
 
 from pigi_sapien.motion.shapes import Obstacles, RigidPieces, RobotShapes, collide, local_box, pose_vector, world_box
-from pigi_sapien.robot.fetch import BODY_LINKS, END_EFFECTOR, HAND_LINKS, MOBILE_BASE_LINKS, fetch_files
+from pigi_sapien.robot.fetch import fetch_files
+from pigi_sapien.robot.model import FETCH
 from pigi_sapien.world.builder import BuiltScene
 
 
@@ -28,7 +29,7 @@ from pigi_sapien.world.builder import BuiltScene
 def _planner() -> mplib.Planner:
     """One planner per process: building it parses the robot (about 3 s)."""
     files = fetch_files()
-    return mplib.Planner(urdf=str(files.planning_urdf), srdf=str(files.srdf), move_group=END_EFFECTOR)
+    return mplib.Planner(urdf=str(files.planning_urdf), srdf=str(files.srdf), move_group=FETCH.end_effector)
 
 
 def robot_shapes(planner: mplib.Planner) -> RobotShapes:
@@ -103,7 +104,7 @@ def _hand_model(
     out = []
     shapes = zip(robot.links, objects, robot.local_centres, robot.local_halves, strict=True)
     for link, obj, centre, half in shapes:
-        if link in HAND_LINKS:
+        if link in FETCH.hand_links:
             m = np.eye(4)
             m[:3, :3], m[:3, 3] = obj.get_rotation(), obj.get_translation()
             piece = _Piece(obj.get_collision_geometry(), sapien.Pose(to_gripper @ m), centre, half)
@@ -174,8 +175,8 @@ class CollisionWorld:
         self._q0 = self.from_sapien(built.robot.get_qpos())
         self._hands: dict[int, list[tuple[str, _Piece, fcl.CollisionObject]]] = {}  # by finger opening, 0.1 mm
         self._hand_vertices: dict[int, np.ndarray] = {}  # the hand's hull vertices in the gripper frame, likewise
-        self._body = np.array([link in BODY_LINKS for link in self.robot.links])
-        self._mobile_base = np.array([link in MOBILE_BASE_LINKS for link in self.robot.links])
+        self._body = np.array([link in FETCH.body_links for link in self.robot.links])
+        self._mobile_base = np.array([link in FETCH.mobile_base_links for link in self.robot.links])
         self.sync()
 
     # --- joint orders ---------------------------------------------------------------------------------
@@ -322,7 +323,7 @@ class CollisionWorld:
         """Contacts of the held food at q (the robot placed at q): pairs culled at the chain's gripper frame,
         the food's FCL shapes then placed, for the pairs left, where mplib's model puts the gripper. Objects
         in `known` are not tested (nor reported): `is_free` has found them already."""
-        close = self._held_pieces.candidates(self.robot.link_frame(END_EFFECTOR), self.obstacles)
+        close = self._held_pieces.candidates(self.robot.link_frame(FETCH.end_effector), self.obstacles)
         if not len(close):
             return []
         gripper = self.end_effector_pose(q).to_transformation_matrix()
@@ -348,7 +349,7 @@ class CollisionWorld:
         key = round(fingers * 1e4)
         if key not in self._hands:
             q = self._q0.copy()
-            for name in ("l_gripper_finger_joint", "r_gripper_finger_joint"):
+            for name in FETCH.group("gripper"):
                 q[self.index(name)] = key / 1e4
             self._hands[key] = self._hand_model(q)
         return self._hands[key]

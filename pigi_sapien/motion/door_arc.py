@@ -20,11 +20,11 @@ from pigi_sapien.motion.handle_fit import HandleGrasp, fit_handle
 from pigi_sapien.motion.kinematics import IKResult, pose_error, solve_ik
 from pigi_sapien.motion.paths import straight_path
 from pigi_sapien.motion.results import HandCheck
-from pigi_sapien.robot.fetch import ARM_JOINTS, HOLDING_LINKS
+from pigi_sapien.robot.model import FETCH
 from pigi_sapien.world.crops import shape_points
 from pigi_sapien.world.sampler import object_geometry
 
-ARM = ("torso_lift_joint", *ARM_JOINTS)
+ARM = FETCH.joints("torso", "arm")
 ARC_STEP = 0.05  # radians of door angle between IK solutions (the hand's chord stays within ~0.2 mm of the arc)
 # How far the gripper may be off the handle along the arc (IK tolerances), and the play the closed fingers
 # leave each side of it: together they keep the pads within 2 mm of the handle's surface (0.04 rad turns
@@ -90,7 +90,7 @@ def set_door(ctx: Context, door: DoorFrame, angle: float) -> None:
 
 def holding(door: DoorFrame):  # type: ignore[no-untyped-def]
     def tolerate(c: Collision) -> bool:
-        return c.obstacle == door.name and c.robot_link in HOLDING_LINKS
+        return c.obstacle == door.name and c.robot_link in FETCH.holding_links
 
     return tolerate
 

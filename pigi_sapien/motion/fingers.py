@@ -1,9 +1,8 @@
 """Fetch's parallel gripper: how far the fingers open, where their pads are, and what a grasp needs.
 
-Measured from Fetch's collision hulls in the gripper_link frame (x: approach, y: the fingers' axis):
-each finger joint j in [0, 0.05] puts that finger's inner face at |y| = j - 0.0003, so the gap between
-the pads is 2 j - 0.6 mm; the pads span x in [-0.029, 0.031] and |z| <= 0.0132; the palm starts
-behind x = -0.032.
+The hand's geometry (pads, palm, the finger joint's offset to the pad's face) is measured from Fetch's
+collision hulls and kept with the robot (`FETCH.gripper`, `robot.model.Gripper`); the gap between the
+pads is 2 j - 2 face_inset at finger joint j.
 
 A grasp stops with the palm PALM_CLEARANCE short of the object. It opens the fingers to the object's
 width plus CLEARANCE on each side before the approach, closes them until they touch (the object's width
@@ -14,13 +13,9 @@ import numpy as np
 import sapien
 import trimesh
 
-FINGER_JOINTS = ("l_gripper_finger_joint", "r_gripper_finger_joint")
-FINGER_MAX = 0.05  # joint limit
-FACE_INSET = 0.0003  # metres from the joint value to the inner face of a finger
-PAD_X = (-0.029, 0.031)  # pad extent along the approach, gripper frame
-PAD_Z = 0.0132  # pad half-height
-PALM_X = -0.032  # the palm's front, gripper frame
-PALM_HALF = (0.063, 0.040)  # the palm's half-extent across (y) and up (z)
+from pigi_sapien.robot.model import FETCH
+
+_HAND = FETCH.gripper  # the measured geometry (`robot.model.Gripper`)
 PALM_CLEARANCE = 0.005  # metres kept between the palm and the object
 MIN_HOLD = 0.015  # metres of the object the pads must overlap along the approach
 CLEARANCE = 0.008  # metres free on each side of the object while the hand is open around it
@@ -30,13 +25,13 @@ TOUCH = 0.0005  # closed, the pads stop this far outside the object's collision 
 def with_fingers(world_joint_names: list[str], q: np.ndarray, joint: float) -> np.ndarray:
     """A copy of configuration q with both finger joints at `joint`."""
     out = np.array(q, dtype=float)
-    for name in FINGER_JOINTS:
+    for name in FETCH.group("gripper"):
         out[world_joint_names.index(name)] = joint
     return out
 
 
 def finger_joint(world_joint_names: list[str], q: np.ndarray) -> float:
-    return float(q[world_joint_names.index(FINGER_JOINTS[0])])
+    return float(q[world_joint_names.index(FETCH.group("gripper")[0])])
 
 
 def hull_surface(points: np.ndarray, count: int = 1500) -> np.ndarray:
@@ -53,24 +48,24 @@ def closing_width(points: np.ndarray, grasp: sapien.Pose) -> tuple[sapien.Pose, 
     which the pads touch; None when the pads would then hold too little of it."""
     m = grasp.to_transformation_matrix()
     local = (points - m[:3, 3]) @ m[:3, :3]
-    palm = (np.abs(local[:, 1]) <= PALM_HALF[0]) & (np.abs(local[:, 2]) <= PALM_HALF[1])
-    back = max(0.0, PALM_X + PALM_CLEARANCE - float(local[palm, 0].min())) if palm.any() else 0.0
+    palm = (np.abs(local[:, 1]) <= _HAND.palm_half[0]) & (np.abs(local[:, 2]) <= _HAND.palm_half[1])
+    back = max(0.0, _HAND.palm_x + PALM_CLEARANCE - float(local[palm, 0].min())) if palm.any() else 0.0
     local[:, 0] += back
-    between = (local[:, 0] >= PAD_X[0]) & (local[:, 0] <= PAD_X[1]) & (np.abs(local[:, 2]) <= PAD_Z)
-    if not between.any() or float(local[between, 0].max()) - PAD_X[0] < MIN_HOLD:
+    between = (local[:, 0] >= _HAND.pad_x[0]) & (local[:, 0] <= _HAND.pad_x[1]) & (np.abs(local[:, 2]) <= _HAND.pad_z)
+    if not between.any() or float(local[between, 0].max()) - _HAND.pad_x[0] < MIN_HOLD:
         return None
     lo, hi = float(local[between, 1].min()), float(local[between, 1].max())
     shift = (lo + hi) / 2
     fitted = sapien.Pose(m[:3, 3] - back * m[:3, 0] + shift * m[:3, 1], grasp.q)
-    return fitted, (hi - lo) / 2 + FACE_INSET + TOUCH
+    return fitted, (hi - lo) / 2 + _HAND.face_inset + TOUCH
 
 
 def held_width(closed: float) -> float:
     """The width of an object the pads touch at finger joint `closed` (the inverse of `closing_width`'s joint)."""
-    return 2 * (closed - FACE_INSET - TOUCH)
+    return 2 * (closed - _HAND.face_inset - TOUCH)
 
 
 def open_for(closed: float) -> float | None:
     """The finger joint value that clears an object the pads close to at `closed`, if the hand opens that far."""
     wide = closed + CLEARANCE
-    return wide if wide <= FINGER_MAX else None
+    return wide if wide <= _HAND.opening else None

@@ -19,6 +19,7 @@ from pigi_sapien.assets.geometry import Door
 from pigi_sapien.motion import fingers
 from pigi_sapien.motion.fingers import closing_width, held_width, hull_surface, open_for
 from pigi_sapien.motion.grasps import frame
+from pigi_sapien.robot.model import FETCH
 
 DOOR_CLEARANCE = 0.005  # metres between the fingertips and the door's surface around the handle
 # How far the gripper may be off the handle along the arc is bounded by the IK tolerances (`pull.py`); the
@@ -62,7 +63,7 @@ def fit_handle(pieces: list[np.ndarray], door: Door, front: np.ndarray, motion: 
     points = np.concatenate([hull_surface(p, 400) for p in handle])
     narrowest = None  # the finger joint closing on the handle where it is narrowest, if never narrow enough
     for out in np.arange(0.0, proud, DEPTH_STEP):
-        origin = point + (surface + fingers.PAD_X[1] + DOOR_CLEARANCE + out - float(point @ n)) * n
+        origin = point + (surface + FETCH.gripper.pad_x[1] + DOOR_CLEARANCE + out - float(point @ n)) * n
         fits = []
         for up in (np.array([0.0, 0.0, 1.0]), np.cross(np.array([0.0, 0.0, 1.0]), n)):
             fitted = closing_width(points, frame(-n, up, origin))
@@ -77,5 +78,5 @@ def fit_handle(pieces: list[np.ndarray], door: Door, front: np.ndarray, motion: 
         narrowest = closed if narrowest is None else min(narrowest, closed)
     if narrowest is None:
         return f"handle too shallow for the fingers ({proud * 1000:.0f} mm proud)"
-    width, most = held_width(narrowest), held_width(fingers.FINGER_MAX - fingers.CLEARANCE)  # `open_for`'s bound
+    width, most = held_width(narrowest), held_width(FETCH.gripper.opening - fingers.CLEARANCE)  # `open_for`'s bound
     return f"handle too wide for the fingers ({width * 1000:.0f} mm at its narrowest, the hand takes {most * 1000:.0f})"

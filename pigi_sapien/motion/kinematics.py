@@ -7,7 +7,7 @@ import numpy as np
 import sapien
 
 from pigi_sapien.motion.collision_world import Collision, CollisionWorld
-from pigi_sapien.robot.fetch import ARM_JOINTS
+from pigi_sapien.robot.model import FETCH
 
 POSITION_TOLERANCE = 0.005  # metres
 # Arm seeds tried after the caller's: reaching straight ahead (side grasps, handles) and reaching ahead with
@@ -53,7 +53,7 @@ def solve_ik(
     target: sapien.Pose,
     seed: np.ndarray,
     rng: np.random.Generator,
-    free_joints: tuple[str, ...] = ("torso_lift_joint", *ARM_JOINTS),
+    free_joints: tuple[str, ...] = FETCH.joints("torso", "arm"),
     tries: int = 10,
     ignore: tuple[str, ...] = (),
     ignore_held: bool = False,
@@ -76,7 +76,7 @@ def solve_ik(
     hi[~free] = seed[~free]
     goal = np.concatenate([target.p, target.q]).astype(np.float64)
     best = IKResult(None, "unreachable")
-    arm_index = [world.index(j) for j in ARM_JOINTS]
+    arm_index = [world.index(j) for j in FETCH.group("arm")]
     # After the seed itself, the fixed arm seeds it does not already hold, then random arms.
     fixed = [arm for arm in ARM_SEEDS if not np.allclose(seed[arm_index], arm)]
     for attempt in range(tries):
@@ -84,7 +84,7 @@ def solve_ik(
         if 1 <= attempt <= len(fixed):
             init[arm_index] = fixed[attempt - 1]
         elif attempt > len(fixed):
-            arm = np.array([n in ARM_JOINTS for n in world.joint_names]) & free
+            arm = np.array([n in FETCH.group("arm") for n in world.joint_names]) & free
             init[arm] = rng.uniform(lo[arm], hi[arm])
         q, _, _ = planner.pinocchio_model.compute_IK_CLIK_JL(
             planner.move_group_link_id, goal, init, lo, hi, max_iter=CLIK_ITERATIONS, dt=CLIK_STEP

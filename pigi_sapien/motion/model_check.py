@@ -14,7 +14,7 @@ from pigi_sapien.assets.catalog import CatalogEntry, entry_geometry, load_model
 from pigi_sapien.assets.geometry import shut_pieces
 from pigi_sapien.assets.spaces import free_share
 from pigi_sapien.motion.handle_fit import HandleGrasp, fit_handle
-from pigi_sapien.robot.fetch import HAND_ROOM
+from pigi_sapien.robot.model import FETCH
 
 MIN_FREE = 0.999  # a space with more of its volume inside the body's pieces than this allows is reported
 
@@ -37,7 +37,7 @@ class SpaceReport:
     doors: tuple[str, ...]
     free: float  # share of its volume outside the body's collision pieces
     opening: float  # metres: the tallest clear way in through its front
-    hand: bool  # tall and open enough for Fetch's hand to reach in level and set food down (`fetch.HAND_ROOM`)
+    hand: bool  # tall and open enough for Fetch's hand to reach in level and set food down (`FETCH.hand_room`)
 
 
 @dataclass
@@ -78,7 +78,7 @@ def check_model(entry: CatalogEntry) -> ModelReport:
         free = free_share(np.array(space.box.lo) / s, np.array(space.box.hi) / s, body)
         floor = space.box.lo[2] - geometry.bounds.lo[2]
         w, d, h = (float(v) for v in space.box.size)
-        hand = space.reach_height >= HAND_ROOM
+        hand = space.reach_height >= FETCH.hand_room
         report.spaces.append(SpaceReport(space.name, (w, d, h), floor, space.doors, free, space.opening, hand))
     report.not_spaces = list(geometry.space_notes)
     report.verdict = _verdict(report)
@@ -94,7 +94,7 @@ def _verdict(report: ModelReport) -> str:
     pullable = {d.name for d in report.doors if d.pullable}
     reachable = [s.name for s in report.spaces if set(s.doors) & pullable]
     if reachable and not any(s.hand for s in report.spaces if s.name in reachable):
-        return f"no compartment behind a door the hand can pull is tall enough for the hand ({HAND_ROOM:.2f} m)"
+        return f"no compartment behind a door the hand can pull is tall enough for the hand ({FETCH.hand_room:.2f} m)"
     if not reachable:
         reasons = "; ".join(f"{d.name}: {d.grip}" for d in report.doors)
         return f"no door the hand can pull open ({reasons})"
@@ -117,7 +117,7 @@ def format_report(report: ModelReport) -> str:
             f"  {space.name}: {sx:.2f} x {sy:.2f} x {sz:.2f} m, floor {space.floor:.2f} m, behind "
             f"{', '.join(space.doors)}, {100 * space.free:.1f}% free of the body's pieces, "
             + f"opening {space.opening:.2f} m, "
-            + ("room for the hand" if space.hand else f"too low for the hand ({HAND_ROOM:.2f} m)")
+            + ("room for the hand" if space.hand else f"too low for the hand ({FETCH.hand_room:.2f} m)")
         )
     lines += [f"  no compartment: {note}" for note in report.not_spaces]
     return "\n".join(lines)

@@ -10,7 +10,7 @@ import numpy as np
 from pigi_sapien.motion.collision_world import Collision, CollisionWorld
 from pigi_sapien.motion.fingers import with_fingers
 from pigi_sapien.motion.rrt import RRTSettings, densify, rrt_connect, segment_steps
-from pigi_sapien.robot.fetch import ARM_JOINTS, BASE_JOINTS, SWEEP_RADII
+from pigi_sapien.robot.model import FETCH
 
 log = logging.getLogger(__name__)
 
@@ -22,7 +22,8 @@ BASE_MARGIN = 1.0  # metres around start and goal the base may wander while plan
 # Trees grown with 25 cm checks, then with 8 cm ones if that path fails the 2 cm check. Coarser trees are
 # faster until too many paths fail the final check (`scripts/bench_motion.py` compares 8 to 40 cm).
 MOVE = RRTSettings(resolution=SWEEP_STEP, search_resolutions=(0.25, 0.08), local_sigma=0.6)
-WHOLE_BODY = (*BASE_JOINTS, "torso_lift_joint", *ARM_JOINTS)
+WHOLE_BODY = FETCH.joints("base", "torso", "arm")
+_SWEEP_RADII = dict(FETCH.sweep_radii)
 
 
 class GroupPlanner:
@@ -33,8 +34,8 @@ class GroupPlanner:
         self.indices = np.array([world.index(j) for j in joints])
         limits = world.planner.joint_limits[self.indices]
         self.lower, self.upper = np.clip(limits[:, 0], -np.pi, np.pi), np.clip(limits[:, 1], -np.pi, np.pi)
-        self.base = [i for i, j in enumerate(joints) if j in BASE_JOINTS[:2]]
-        self.weights = tuple(SWEEP_RADII[j] for j in joints)
+        self.base = [i for i, j in enumerate(joints) if j in FETCH.group("base")[:2]]
+        self.weights = tuple(_SWEEP_RADII[j] for j in joints)
 
     def plan(self, start: np.ndarray, goal: np.ndarray, settings: RRTSettings) -> np.ndarray | None:
         full = start.copy()
@@ -92,8 +93,8 @@ def open_and_move(
 
 
 def sweep_weights(world: CollisionWorld) -> tuple[float, ...]:
-    """`SWEEP_RADII` in the order of full configurations (joints that never move while planning: 0)."""
-    return tuple(SWEEP_RADII.get(name, 0.0) for name in world.joint_names)
+    """`FETCH.sweep_radii` in the order of full configurations (joints that never move while planning: 0)."""
+    return tuple(_SWEEP_RADII.get(name, 0.0) for name in world.joint_names)
 
 
 def straight_path(

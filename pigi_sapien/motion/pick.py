@@ -16,6 +16,7 @@ from pigi_sapien.motion.kinematics import IKResult, solve_ik
 from pigi_sapien.motion.paths import open_and_move, straight_path
 from pigi_sapien.motion.results import Binding, Failure, Segment
 from pigi_sapien.motion.samplers import approach_yaw, free_seed, shut_failure
+from pigi_sapien.robot.model import FETCH
 from pigi_sapien.world.builder import BuiltScene
 from pigi_sapien.world.crops import entity_points
 
@@ -102,7 +103,7 @@ def plan_grasp(
     points = np.concatenate([entity_points(e) for e in built.segments[food]])
     lo, hi = points.min(axis=0), points.max(axis=0)
     centre, extents = (lo + hi) / 2, hi - lo
-    base_xy = q[[world.index("root_x_axis_joint"), world.index("root_y_axis_joint")]]
+    base_xy = q[[world.index(j) for j in FETCH.group("base")[:2]]]
     yaw = approach_yaw(built, region, centre, base_xy)
     approaches = [yaw]
     long_axis = _long_axis_yaw(points, 0.0, max_turn=math.pi) or 0.0

@@ -17,19 +17,19 @@ from pigi_sapien.motion.paths import plan_path, straight_path
 from pigi_sapien.motion.pick import APPROACH_CHECKS, LIFT, PREGRASP, GraspCheck, lifted
 from pigi_sapien.motion.results import Binding, Failure, Segment
 from pigi_sapien.motion.samplers import approach_yaw, free_seed, object_box, shut_failure
-from pigi_sapien.robot.fetch import ARM_JOINTS
+from pigi_sapien.robot.model import FETCH
 from pigi_sapien.world.builder import TIMESTEP
 from pigi_sapien.world.sampler import object_geometry
 
 SETTLE_SECONDS = 0.5
 SETTLE_DRIFT = 0.015  # metres
 CLEARANCE = 0.004  # metres between the food's bottom and the surface when released
-ARM = ("torso_lift_joint", *ARM_JOINTS)
+ARM = FETCH.joints("torso", "arm")
 
 
 def release_opening(holding: float) -> float:
     """Letting go: the pads back off by CLEARANCE each side (as far as the hand opens)."""
-    return min(fingers.FINGER_MAX, holding + fingers.CLEARANCE)
+    return min(FETCH.gripper.opening, holding + fingers.CLEARANCE)
 
 
 def region_surface(ctx: Context, region: str) -> tuple[np.ndarray, np.ndarray, float, sapien.Pose]:
@@ -77,7 +77,7 @@ def sample_placement(
             return None
     local = ctx.rng.uniform(a, b)
     world = frame * sapien.Pose([local[0], local[1], z])
-    base_xy = ctx.q[[ctx.world.index("root_x_axis_joint"), ctx.world.index("root_y_axis_joint")]]
+    base_xy = ctx.q[[ctx.world.index(j) for j in FETCH.group("base")[:2]]]
     want = approach_yaw(ctx.built, region, np.asarray(world.p), base_xy) + float(ctx.rng.uniform(-0.3, 0.3))
     gripper_now = food_pose * grasp_in_object
     turn = _rotz(want - _yaw_of(gripper_now))
@@ -100,7 +100,7 @@ def _settles(ctx: Context, food: str, pose: sapien.Pose, away_q: np.ndarray) -> 
 
 def _reach(ctx: Context, region: str, gripper: sapien.Pose, failures: list[IKResult]) -> np.ndarray | None:
     """IK for the gripper at a placement from a few sampled base configurations."""
-    base_xy = ctx.q[[ctx.world.index("root_x_axis_joint"), ctx.world.index("root_y_axis_joint")]]
+    base_xy = ctx.q[[ctx.world.index(j) for j in FETCH.group("base")[:2]]]
     yaw = approach_yaw(ctx.built, region, np.asarray(gripper.p), base_xy)
     for _ in range(3):
         seed = free_seed(ctx.world, ctx.q, np.asarray(gripper.p), yaw, ctx.rng, check_body=ctx.prechecks)

@@ -17,12 +17,13 @@ from scipy.spatial import ConvexHull
 
 from pigi_sapien.motion.context import Context
 from pigi_sapien.motion.door_arc import DoorFrame, follow_arc, handle_ik, holding, on_handle, set_door
-from pigi_sapien.motion.fingers import PAD_X, PAD_Z, with_fingers
+from pigi_sapien.motion.fingers import with_fingers
 from pigi_sapien.motion.grasps import frame, offset
 from pigi_sapien.motion.kinematics import IKResult
 from pigi_sapien.motion.paths import plan_path, straight_path
 from pigi_sapien.motion.results import Segment
 from pigi_sapien.motion.samplers import BaseSample, free_seed, fridge_front_yaw, seed_at_base
+from pigi_sapien.robot.model import FETCH
 from pigi_sapien.world.crops import shape_points, visual_triangles
 from pigi_sapien.world.sampler import object_geometry
 
@@ -134,7 +135,7 @@ def press_pose(ctx: Context, door: DoorFrame, angle: float, share: float, finger
     centre = hinge + share * width * across + height * axis
     behind = centre - n  # a metre inside the fridge, door shut: the lines run out through the leaf
     reach = (fingers + FINGER_WIDTH) * np.linspace(-1.0, 1.0, 7)
-    heights = PAD_Z * np.linspace(-1.0, 1.0, 5)
+    heights = FETCH.gripper.pad_z * np.linspace(-1.0, 1.0, 5)
     origins = [behind + a * across + h * axis for a in reach for h in heights]
     # The first thing in the fingertips' way: a collision piece, or the visual surface where a piece cuts
     # inside it (a real door's convex pieces miss bin lips by millimetres; the fingers would press into them).
@@ -143,7 +144,7 @@ def press_pose(ctx: Context, door: DoorFrame, angle: float, share: float, finger
     if not found:
         return None
     contact = behind + min(found) * n
-    shut = frame(n, axis, contact - PAD_X[1] * n)  # the fingertips' far end on the face
+    shut = frame(n, axis, contact - FETCH.gripper.pad_x[1] * n)  # the fingertips' far end on the face
     return sapien.Pose(door.motion(angle) @ shut.to_transformation_matrix())
 
 

@@ -6,10 +6,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from pigi_sapien.motion.collision_world import Collision, CollisionWorld
-from pigi_sapien.motion.fingers import PALM_HALF
 from pigi_sapien.motion.kinematics import ARM_SEEDS, IKResult
 from pigi_sapien.motion.results import Failure
-from pigi_sapien.robot.fetch import ARM_JOINTS
+from pigi_sapien.robot.model import FETCH
 from pigi_sapien.world.builder import BuiltScene
 from pigi_sapien.world.crops import entity_points
 from pigi_sapien.world.sampler import object_geometry
@@ -39,7 +38,7 @@ def approach_yaw(built: BuiltScene, region: str, target: np.ndarray, base_xy: np
 
 # Metres a door's free edge must stand out of the fridge's front for the hand to get in at all: the palm's
 # height (any grasp of food inside, and any placement there, puts the palm past the front).
-SHUT_GAP = 2 * PALM_HALF[1]
+SHUT_GAP = 2 * FETCH.gripper.palm_half[1]
 
 
 def shut_in(built: BuiltScene, region: str) -> frozenset[str] | None:
@@ -80,7 +79,7 @@ class BaseSample:
     torso: float
 
 
-BASE_AND_TORSO = ("root_x_axis_joint", "root_y_axis_joint", "root_z_rotation_joint", "torso_lift_joint")
+BASE_AND_TORSO = FETCH.joints("base", "torso")
 SEED_ARM = ARM_SEEDS[1]  # the arm half raised and bent, forward: IK's first start for every sampled base
 SHOULDER_HEIGHT = 0.726  # shoulder_pan_link above the base at torso 0
 TORSO_RANGE = (0.0, 0.386)
@@ -112,7 +111,7 @@ def seed_at_base(joint_names: list[str], q: np.ndarray, base: BaseSample) -> np.
     seed = q.copy()
     for joint, value in zip(BASE_AND_TORSO, (base.x, base.y, base.yaw, base.torso), strict=True):
         seed[joint_names.index(joint)] = value
-    for joint, value in zip(ARM_JOINTS, SEED_ARM, strict=True):
+    for joint, value in zip(FETCH.group("arm"), SEED_ARM, strict=True):
         seed[joint_names.index(joint)] = value
     return seed
 

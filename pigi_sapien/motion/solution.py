@@ -11,7 +11,7 @@ from pigi_sapien.motion.paths import SWEEP_STEP, sweep_weights
 from pigi_sapien.motion.refine import BoundPlan
 from pigi_sapien.motion.results import Segment
 from pigi_sapien.motion.timing import TimedPath, parameterise
-from pigi_sapien.robot.fetch import HOLDING_LINKS
+from pigi_sapien.robot.model import FETCH
 
 
 @dataclass
@@ -80,7 +80,7 @@ def _blend_check(ctx: Context, segment: Segment) -> BlendCheck:
             if segment.keep is not None and not segment.keep(q, angle):
                 return False  # the blend would take the hand off the handle it pulls
         hits = world.collisions(q, ignore_held=segment.ignore_held)
-        return not [c for c in hits if not (c.obstacle == segment.tolerate and c.robot_link in HOLDING_LINKS)]
+        return not [c for c in hits if not (c.obstacle == segment.tolerate and c.robot_link in FETCH.holding_links)]
 
     limits = world.planner.joint_limits
     lower, upper = np.clip(limits[:, 0], -np.pi, np.pi), np.clip(limits[:, 1], -np.pi, np.pi)

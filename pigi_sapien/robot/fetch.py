@@ -29,60 +29,6 @@ if TYPE_CHECKING:
 
 log = logging.getLogger(__name__)
 
-BASE_JOINTS = ("root_x_axis_joint", "root_y_axis_joint", "root_z_rotation_joint")
-ARM_JOINTS = (
-    "shoulder_pan_joint",
-    "shoulder_lift_joint",
-    "upperarm_roll_joint",
-    "elbow_flex_joint",
-    "forearm_roll_joint",
-    "wrist_flex_joint",
-    "wrist_roll_joint",
-)
-END_EFFECTOR = "gripper_link"
-# Links rigidly attached to gripper_link (wrist_roll_link -> gripper_axis (fixed) -> gripper_link -> fingers,
-# which do not move while planning): the "hand" that can be checked at a gripper pose without any IK.
-HAND_LINKS = ("wrist_roll_link", "gripper_link", "l_gripper_finger_link", "r_gripper_finger_link")
-# Links that may touch a door while the hand holds its handle: the hand and the wrist behind it.
-HOLDING_LINKS = frozenset({*HAND_LINKS, "wrist_flex_link"})
-# The wheeled base, below the torso: what of the robot stands in the way of things on the floor.
-MOBILE_BASE_LINKS = ("base_link", "estop_link", "l_wheel_link", "laser_link", "r_wheel_link")
-# Links placed by the base and torso alone (not the arm): the body that must fit where a base is sampled.
-BODY_LINKS = (
-    *MOBILE_BASE_LINKS,
-    "torso_fixed_link",
-    "torso_lift_link",
-    "bellows_link2",
-    "head_pan_link",
-    "head_tilt_link",
-)
-# Arm folded beside the torso. The classic Fetch tuck (1.32, 1.4, -0.2, 1.72, 0, 1.66, 0) touches the
-# torso's convex hull in mplib, so the start pose folds the arm the other way, clear of it.
-TUCKED_ARM = (1.32, 0.7, 0.0, -2.0, 0.0, -0.57, 0.0)
-# The least height of a compartment in which the hand can set food down and take it again: the hand held
-# level (its wrist, 10.4 cm across, is its tallest part), 5 mm under it and the 25 mm lift above. Measured
-# on the collision hulls: tests/motion/test_pick.py checks it against `collision_world.hand_height`.
-HAND_ROOM = 0.134  # metres
-# How far (metres) any point of the robot, or of food up to 15 cm beyond the fingers, can move per unit
-# change of each joint: a bound on the sweep of a joint-space step. Measured by finite differences over
-# 300 random arm configurations on the collision hulls (yaw 1.13, shoulder pan 1.13, lift 1.01, upper-arm
-# roll 0.66, elbow 0.66, forearm roll 0.34, wrist flex 0.34, wrist roll 0.07), plus 0.15 for the food;
-# tests/robot checks the bound. A finger joint moves its finger 1 m per m. The head never moves.
-SWEEP_RADII = {
-    "root_x_axis_joint": 1.0,
-    "root_y_axis_joint": 1.0,
-    "root_z_rotation_joint": 1.3,
-    "torso_lift_joint": 1.0,
-    "shoulder_pan_joint": 1.3,
-    "shoulder_lift_joint": 1.2,
-    "upperarm_roll_joint": 0.85,
-    "elbow_flex_joint": 0.85,
-    "forearm_roll_joint": 0.5,
-    "wrist_flex_joint": 0.5,
-    "wrist_roll_joint": 0.25,
-    "l_gripper_finger_joint": 1.0,
-    "r_gripper_finger_joint": 1.0,
-}
 SRDF_SAMPLES = 50000  # 0.2 ms each on the meshes: about 10 s, once per machine
 PREP_VERSION = "2"  # 2: the SRDF by the MoveIt rule, no pair taken from the shipped SRDF (issue 32)
 

@@ -11,12 +11,33 @@ from pigi_sapien.assets.catalog import CatalogEntry, entry_geometry, find_entry,
 from pigi_sapien.assets.convex import simulation_urdf
 from pigi_sapien.assets.geometry import rigid_group
 from pigi_sapien.assets.urdf import parse_urdf
-from pigi_sapien.robot.fetch import ARM_JOINTS, BASE_JOINTS, fetch_files
+from pigi_sapien.robot.fetch import fetch_files
+from pigi_sapien.robot.model import FETCH
 from pigi_sapien.world.render_setup import init_renderer
 from pigi_sapien.world.spec import ObjectSpec, Pose, SceneSpec
 
 log = logging.getLogger(__name__)
 TIMESTEP = 1 / 240
+# The physics every scene is stepped with: SAPIEN's defaults (shape contact offset, solver iterations, the
+# default material's friction and restitution). PhysX keeps them process-wide and mani-skill sets its own
+# when it builds an environment, so `planner_physics` sets them again before each scene is made; the
+# environments (`envs.kitchen`) use the same values, so an executed plan steps the physics it was checked in.
+CONTACT_OFFSET = 0.01  # metres
+SOLVER_POSITION_ITERATIONS = 10
+SOLVER_VELOCITY_ITERATIONS = 1
+SLEEP_THRESHOLD = 0.005
+MATERIAL = (0.3, 0.3, 0.1)  # static friction, dynamic friction, restitution
+
+
+def planner_physics() -> None:
+    sapien.physx.set_shape_config(contact_offset=CONTACT_OFFSET, rest_offset=0.0)
+    sapien.physx.set_body_config(
+        solver_position_iterations=SOLVER_POSITION_ITERATIONS,
+        solver_velocity_iterations=SOLVER_VELOCITY_ITERATIONS,
+        sleep_threshold=SLEEP_THRESHOLD,
+    )
+    sapien.physx.set_scene_config()  # SAPIEN's: gravity, bounce threshold, PCM, TGS, no CCD
+    sapien.physx.set_default_material(*MATERIAL)
 
 
 def to_sapien(pose: Pose) -> sapien.Pose:
@@ -83,17 +104,34 @@ def _quat(r: np.ndarray) -> list[float]:
     return [float(v) for v in mat2quat(r)]
 
 
+def robot_qpos(spec: SceneSpec, joint_names: list[str]) -> np.ndarray:
+    """The spec's robot configuration in the order of `joint_names` (joints the spec does not set at 0:
+    the fingers shut, the head level)."""
+    values = dict(zip(FETCH.group("base"), spec.robot.base, strict=True)) | dict(
+        zip(FETCH.group("arm"), spec.robot.arm, strict=True)
+    )
+    values[FETCH.group("torso")[0]] = spec.robot.torso
+    return np.array([values.get(n, 0.0) for n in joint_names])
+
+
+def robot_links(robot: sapien.physx.PhysxArticulation) -> dict[str, sapien.physx.PhysxArticulationLinkComponent]:
+    """The robot's links by their URDF names (mani-skill prefixes every link's name with its sub-scene and
+    the robot's name: the prefix all the names share is dropped)."""
+    names = [link.name for link in robot.links]
+    prefix = names[0]
+    for name in names[1:]:
+        while not name.startswith(prefix):
+            prefix = prefix[:-1]
+    prefix = prefix[: prefix.rfind("_") + 1]  # whole words only
+    return {link.name[len(prefix) :]: link for link in robot.links}
+
+
 def load_robot(scene: sapien.Scene, spec: SceneSpec) -> sapien.physx.PhysxArticulation:
     loader = scene.create_urdf_loader()
     loader.fix_root_link = True
     robot = loader.load(str(fetch_files(prepare=False).urdf))
     robot.set_name("fetch")
-    names = [j.name for j in robot.active_joints]
-    q = np.zeros(len(names))
-    values = dict(zip(BASE_JOINTS, spec.robot.base, strict=True)) | dict(zip(ARM_JOINTS, spec.robot.arm, strict=True))
-    values["torso_lift_joint"] = spec.robot.torso
-    for i, n in enumerate(names):
-        q[i] = values.get(n, 0.0)
+    q = robot_qpos(spec, [j.name for j in robot.active_joints])
     robot.set_qpos(q)
     for joint, target in zip(robot.active_joints, q, strict=True):
         joint.set_drive_properties(stiffness=1e5, damping=1e4)
@@ -101,16 +139,44 @@ def load_robot(scene: sapien.Scene, spec: SceneSpec) -> sapien.physx.PhysxArticu
     return robot
 
 
-def build_scene(spec: SceneSpec) -> BuiltScene:
-    """Create the scene (no stepping); `physics.settle` checks it."""
-    init_renderer()
-    scene = sapien.Scene()
-    scene.set_timestep(TIMESTEP)
-    scene.add_ground(0.0)
+@dataclass(frozen=True)
+class DoorDrive:
+    """How a door's hinge is driven. The planner's scenes hold each door at its angle with a stiff drive
+    (`HELD`: doors stay exactly where they are left); an executed plan's doors swing free and only
+    damping and friction keep them where the hand leaves them (`FREE`)."""
+
+    stiffness: float
+    damping: float
+    friction: float = 0.0
+
+
+HELD = DoorDrive(stiffness=200.0, damping=20.0)
+FREE = DoorDrive(stiffness=0.0, damping=2.0, friction=0.2)
+
+
+def add_lights(scene: sapien.Scene) -> None:
+    """The lights every scene is rendered under (those of the pictures the models were trained on)."""
     scene.set_ambient_light([0.45, 0.45, 0.45])
     scene.add_directional_light([0.3, 0.6, -1.0], [0.9, 0.9, 0.9], shadow=False)
     scene.add_point_light([0, -1.5, 2.5], [1.2, 1.2, 1.2])
+
+
+def build_scene(spec: SceneSpec) -> BuiltScene:
+    """Create the scene (no stepping); `physics.settle` checks it."""
+    init_renderer()
+    planner_physics()
+    scene = sapien.Scene()
+    scene.set_timestep(TIMESTEP)
+    scene.add_ground(0.0)
+    add_lights(scene)
     built = BuiltScene(spec, scene, load_robot(scene, spec))
+    add_objects(built, HELD)
+    return built
+
+
+def add_objects(built: BuiltScene, doors: DoorDrive) -> None:
+    """Load the spec's fridges, tables and food into `built.scene` at their poses, doors at their angles."""
+    spec, scene = built.spec, built.scene
     for index, obj in enumerate(spec.objects):
         entry = _entry(obj)
         geometry = entry_geometry(entry)
@@ -142,8 +208,8 @@ def build_scene(spec: SceneSpec) -> BuiltScene:
                 qpos[index] = values.get(door.name, door.closed)
             art.set_qpos(qpos)
             for joint, target in zip(art.active_joints, qpos, strict=True):
-                # Doors stay where they are left: a stiff drive holds the sampled angle.
-                joint.set_drive_properties(stiffness=200.0, damping=20.0)
+                joint.set_drive_properties(stiffness=doors.stiffness, damping=doors.damping)
                 joint.set_drive_target(target)
+                if doors.friction:
+                    joint.set_friction(doors.friction)
         built.segments[obj.name] = [link.entity for name, link in links.items() if name not in door_links]
-    return built

@@ -14,7 +14,7 @@ from pigi_sapien.assets.catalog import CatalogEntry, entry_geometry, find_entry,
 from pigi_sapien.assets.geometry import ModelGeometry, Space
 from pigi_sapien.config.task import ModelPool, TaskConfig
 from pigi_sapien.errors import ConfigError, PigiError, SceneError
-from pigi_sapien.robot.fetch import HAND_ROOM, TUCKED_ARM
+from pigi_sapien.robot.model import FETCH
 from pigi_sapien.world.framing import box_corners, door_edge, framed_eye, to_world
 from pigi_sapien.world.spec import CameraSpec, GoalSpec, ModelRef, ObjectSpec, Pose, RobotSpec, SceneSpec
 
@@ -232,7 +232,7 @@ class _Sampler:
         if not starts:
             raise SceneError(f"no food starts in a {g.start}")
         # Only problems a Fetch could solve: food where its hand can take it, into a space it fits and the
-        # hand can set it down in (`fetch.HAND_ROOM`), behind a door that is open or that it can pull.
+        # hand can set it down in (`FETCH.hand_room`), behind a door that is open or that it can pull.
         starts = [o for o in starts if self._reachable(o.support or "")] if g.start == "fridge" else starts
         if not starts:
             raise SceneError("no food where the hand can take it")
@@ -269,7 +269,7 @@ class _Sampler:
         way_in = any(
             d.handle_part or abs(angles.get(d.name, d.closed) - d.closed) >= OUT_OF_THE_WAY - 1e-9 for d in doors
         )
-        return space.reach_height >= HAND_ROOM and way_in
+        return space.reach_height >= FETCH.hand_room and way_in
 
     def _space_of(self, support: str | None) -> Space:
         fridge, name = (support or "").split(":")
@@ -288,7 +288,8 @@ class _Sampler:
         x = float(self.rng.uniform(x_lo, x_hi))
         y = front - float(self.rng.uniform(*self.config.scene.robot_distance))
         yaw = math.pi / 2 + float(self.rng.uniform(-0.4, 0.4))
-        return RobotSpec((x, y, yaw), float(self.rng.uniform(0.0, 0.3)), TUCKED_ARM)
+        tucked = FETCH.keyframe("tucked").values(FETCH.group("arm"))
+        return RobotSpec((x, y, yaw), float(self.rng.uniform(0.0, 0.3)), tucked)
 
     def camera(self, tops: list[TableTop]) -> CameraSpec:
         c = self.config.camera

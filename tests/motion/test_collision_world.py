@@ -13,7 +13,7 @@ from pigi_sapien.motion.collision_world import CheckLog, CollisionWorld
 from pigi_sapien.motion.samplers import object_box
 from pigi_sapien.motion.shapes import collide
 from pigi_sapien.paths import shared_partnet_dir
-from pigi_sapien.robot.fetch import BODY_LINKS, HAND_LINKS
+from pigi_sapien.robot.model import FETCH
 from pigi_sapien.world.realise import realise
 
 
@@ -117,9 +117,9 @@ def test_hand_and_body_checks_match_the_whole_robot(world: CollisionWorld) -> No
     for q in _configurations(world, 300, seed=1):
         full = {(link, o) for link, o in _pairs(world.collisions(q)) if o != "self"}
         hand = _pairs(world.hand_collisions(world.end_effector_pose(q)))
-        assert hand == {(link, o) for link, o in full if link in HAND_LINKS}
+        assert hand == {(link, o) for link, o in full if link in FETCH.hand_links}
         body = set(world.body_collisions(q))
-        assert body == {o for link, o in full if link in BODY_LINKS}
+        assert body == {o for link, o in full if link in FETCH.body_links}
         hand_hits += bool(hand)
         body_hits += bool(body)
     assert hand_hits > 5 and body_hits > 5

@@ -10,7 +10,7 @@ from pigi_sapien.config.task import load_task
 from pigi_sapien.motion.collision_world import CollisionWorld, hand_height
 from pigi_sapien.motion.pick import FLOOR_CLEARANCE, LIFT, GraspPlan, _usable_first, plan_grasp
 from pigi_sapien.motion.results import Failure
-from pigi_sapien.robot.fetch import HAND_ROOM
+from pigi_sapien.robot.model import FETCH
 from pigi_sapien.world.crops import entity_points
 from pigi_sapien.world.realise import Realised, realise
 from pigi_sapien.world.sampler import object_geometry
@@ -65,7 +65,7 @@ def test_collision_world_names_the_obstacle() -> None:
 
 def test_hand_room_is_the_hand_with_its_clearance_and_lift() -> None:
     assert hand_height() == pytest.approx(0.104, abs=0.001)  # Fetch's wrist hull, 10.4 cm across
-    assert pytest.approx(hand_height() + FLOOR_CLEARANCE + LIFT, abs=0.001) == HAND_ROOM
+    assert pytest.approx(hand_height() + FLOOR_CLEARANCE + LIFT, abs=0.001) == FETCH.hand_room
 
 
 def test_a_grasp_for_any_floor_keeps_the_hand_above_the_food() -> None:

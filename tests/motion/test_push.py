@@ -19,7 +19,7 @@ from pigi_sapien.motion.pull import HOLD_TOLERANCE, bind_pull
 from pigi_sapien.motion.push import TOUCH, blocked_share, calls_for_push
 from pigi_sapien.motion.results import Binding
 from pigi_sapien.paths import TASKS_DIR
-from pigi_sapien.robot.fetch import HOLDING_LINKS
+from pigi_sapien.robot.model import FETCH
 from pigi_sapien.world.realise import Realised, realise
 from pigi_sapien.world.sampler import object_geometry
 from tests.motion.test_real_fridges import closed_scene
@@ -113,7 +113,7 @@ def _check_push(ctx: Context, door: DoorFrame, binding: Binding, sign: float) ->
         position, turn = pose_error(hand, sapien.Pose(door.motion(float(angle)) @ pressed))
         assert position <= 2 * HANDLE_TOLERANCE and turn <= 2 * HANDLE_ANGLE_TOLERANCE
         hits = world.collisions(q)
-        assert all(c.obstacle == door.name and c.robot_link in HOLDING_LINKS for c in hits), hits
+        assert all(c.obstacle == door.name and c.robot_link in FETCH.holding_links for c in hits), hits
         # The fingertips press the leaf: 5 mm further along the push they would be inside it.
         deeper = world.hand_collisions(offset(hand, -PRESSING), held=False, fingers=fingers)
         assert any(c.obstacle == door.name for c in deeper), f"the hand is off the leaf at {angle:.2f} rad"

@@ -15,7 +15,7 @@ from pigi_sapien.motion.pick import bind_pick
 from pigi_sapien.motion.place import bind_place, placeable
 from pigi_sapien.motion.pull import bind_pull
 from pigi_sapien.motion.results import Binding, Failure
-from pigi_sapien.robot.fetch import HAND_ROOM
+from pigi_sapien.robot.model import FETCH
 from pigi_sapien.world.realise import Realised, realise
 from pigi_sapien.world.sampler import object_geometry
 from tests.assets.test_spaces import REAL_FRIDGES
@@ -76,7 +76,7 @@ def _opened(key: str, shared: Path, tmp_path: Path, seed: int) -> tuple[Realised
 @pytest.mark.parametrize("key", REAL_FRIDGES)
 def test_food_is_placed_into_and_picked_from_every_compartment(key: str, shared_partnet: Path, tmp_path: Path) -> None:
     """With the doors open, food from a table is put down in each compartment tall and open enough for
-    the hand (`Space.reach_height`, `fetch.HAND_ROOM`) that it fits in, settles there (`bind_place`
+    the hand (`Space.reach_height`, `FETCH.hand_room`) that it fits in, settles there (`bind_place`
     simulates it), and is taken out again. The pick looks ahead to the place, as refinement's does."""
     realised, ctx = _opened(key, shared_partnet, tmp_path, 0)
     food = next(o for o in realised.spec.objects if o.kind == "food")
@@ -84,7 +84,7 @@ def test_food_is_placed_into_and_picked_from_every_compartment(key: str, shared_
     start = ctx.snapshot()
     failed = []
     for space in object_geometry(realised.spec.object("fridge1")).spaces:
-        if space.reach_height < HAND_ROOM or not space.holds(size):
+        if space.reach_height < FETCH.hand_room or not space.holds(size):
             continue
         region, why = f"fridge1:{space.name}", ""
         for _ in range(TRIES):

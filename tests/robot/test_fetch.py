@@ -2,7 +2,11 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
-from pigi_sapien.robot.fetch import ARM_JOINTS, BASE_JOINTS, END_EFFECTOR, TUCKED_ARM, fetch_files
+from pigi_sapien.robot.fetch import fetch_files
+from pigi_sapien.robot.model import FETCH
+
+ARM_JOINTS, BASE_JOINTS, END_EFFECTOR = FETCH.group("arm"), FETCH.group("base"), FETCH.end_effector
+TUCKED_ARM = FETCH.keyframe("tucked").values(ARM_JOINTS)
 
 
 def test_planning_urdf_has_no_continuous_joints_and_hulls_exist() -> None:
@@ -43,7 +47,8 @@ def test_sweep_radii_bound_how_far_any_robot_point_moves() -> None:
     import mplib
 
     from pigi_sapien.motion.shapes import RobotShapes
-    from pigi_sapien.robot.fetch import SWEEP_RADII
+
+    SWEEP_RADII = dict(FETCH.sweep_radii)
 
     files = fetch_files()
     planner = mplib.Planner(urdf=str(files.planning_urdf), srdf=str(files.srdf), move_group=END_EFFECTOR)

@@ -5,7 +5,7 @@ import pytest
 
 from pigi_sapien.config.task import load_task
 from pigi_sapien.errors import AssetError, ConfigError, PigiError, SceneError
-from pigi_sapien.robot.fetch import HAND_ROOM
+from pigi_sapien.robot.model import FETCH
 from pigi_sapien.world.sampler import layout_spec, object_geometry, sample_spec
 from pigi_sapien.world.spec import SceneSpec
 
@@ -125,7 +125,7 @@ def test_goals_are_where_the_hand_can_reach(models: str | None, shared_partnet: 
         geometry = object_geometry(fridge)
         space = next(s for s in geometry.spaces if s.name == space_name)
         food = object_geometry(spec.object(spec.goal.object))
-        assert space.reach_height >= HAND_ROOM and space.holds((food.rest_bounds or food.bounds).size)
+        assert space.reach_height >= FETCH.hand_room and space.holds((food.rest_bounds or food.bounds).size)
         angles = dict(fridge.doors)
         doors = [d for d in geometry.doors if d.name in space.doors]
         # A door without a handle must be turned so far that it covers at most half its width seen from the front.
