@@ -37,3 +37,10 @@ def init_renderer() -> None:
             f"no Vulkan device can render ({exc}); run `make setup` (installs Mesa's lavapipe on Debian) "
             "or install a GPU driver"
         ) from None
+
+
+def render_device() -> "sapien.Device":  # type: ignore[name-defined]  # noqa: F821
+    """The device this process renders on: SAPIEN renders on one device per process, so a scene made by
+    another library (mani-skill's) must use this one."""
+    init_renderer()
+    return _keepalive[0].render_system.device  # type: ignore[attr-defined]
