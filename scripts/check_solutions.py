@@ -30,17 +30,26 @@ class CheckWorker:
         return run_one(job)
 
 
-def run_one(job: tuple[str, int, str, bool]) -> dict[str, object]:
-    sys.path.insert(0, str(REPO))
-    from tests.motion.replay_check import check_solution
-
-    task, seed, out, reuse = job
+def planned(task: str, seed: int, out: str, reuse: bool) -> Path | None:
+    """The folder of `pigi plan`'s Baseline solution of the problem (planned now unless `reuse` finds one),
+    or None when it is not solved."""
     folder = Path(out) / f"{task}-{seed}"
     if not (reuse and (folder / "trajectory.json").is_file()):
         cmd = [sys.executable, "-m", "pigi_sapien.cli.main", "plan", f"tasks/{task}.yaml", "--seed", str(seed)]
         done = subprocess.run([*cmd, "--no-gif", "--out", str(folder)], capture_output=True, text=True, cwd=REPO)
         if done.returncode != 0:
-            return {"task": task, "seed": seed, "solved": False}
+            return None
+    return folder
+
+
+def run_one(job: tuple[str, int, str, bool]) -> dict[str, object]:
+    sys.path.insert(0, str(REPO))
+    from tests.motion.replay_check import check_solution
+
+    task, seed, out, reuse = job
+    folder = planned(task, seed, out, reuse)
+    if folder is None:
+        return {"task": task, "seed": seed, "solved": False}
     report = check_solution(folder)
     return {
         "task": task,

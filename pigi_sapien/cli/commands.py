@@ -111,9 +111,16 @@ def cmd_plan(args: argparse.Namespace) -> int:
         from pigi_sapien.cli.plan import plan_problem, report
 
         result = plan_problem(config, args.seed, options, folder.staging, scorer)
+        report(result, folder.path)
+        executed = True
+        if args.execute and result.plan is not None:
+            from pigi_sapien.cli.execute import execute_into
+            from pigi_sapien.execution.plan_folder import PlanFolder
+
+            (folder.staging / "execution").mkdir()
+            executed = execute_into(PlanFolder.read(folder.staging), folder.staging / "execution", gif=options.gif)
         folder.commit()
-    report(result, folder.path)
-    return 0 if result.plan is not None else 1
+    return 0 if result.plan is not None and executed else 1
 
 
 def cmd_prepare(args: argparse.Namespace) -> int:

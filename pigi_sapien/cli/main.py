@@ -29,6 +29,7 @@ from pigi_sapien.cli.commands import (
 )
 from pigi_sapien.cli.dataset import cmd_dataset, cmd_generate
 from pigi_sapien.cli.eval import cmd_eval
+from pigi_sapien.cli.execute import cmd_execute
 from pigi_sapien.cli.train import cmd_score, cmd_train
 from pigi_sapien.data.settings import LABEL_MODES, LabelSettings
 from pigi_sapien.errors import PigiError
@@ -99,8 +100,15 @@ def build_parser() -> OneLineParser:
         help="refinement time cap per skeleton",
     )
     p.add_argument("--no-gif", action="store_true", help="skip rendering solution.gif")
+    p.add_argument("--execute", action="store_true", help="then execute the solution under physics (OUT/execution)")
     p.add_argument("--out", required=True, help="a new folder, or one pigi wrote (replaced atomically)")
     p.set_defaults(func=cmd_plan)
+
+    p = sub.add_parser("execute", help="execute a solved plan under physics in its ManiSkill3 environment")
+    p.add_argument("plan_dir", help="a folder `pigi plan` wrote with a solution")
+    p.add_argument("--out", default=None, help="default: PLAN_DIR/execution (a new folder, or one pigi wrote)")
+    p.add_argument("--no-gif", action="store_true", help="skip rendering execution.gif")
+    p.set_defaults(func=cmd_execute)
 
     p = sub.add_parser("generate", help="label the skeletons of sampled problems by refinement into a dataset")
     p.add_argument("task", help="task YAML, e.g. tasks/one_fridge_table_in.yaml")

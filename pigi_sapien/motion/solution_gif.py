@@ -21,11 +21,11 @@ def solution_gif(
 ) -> bytes:
     """GIF bytes at `fps` frames per simulated second, every `shrink`-th pixel (a small one for a report)."""
     fresh = build_scene(SceneSpec.from_json(spec_json))
-    grasps = {}
+    grasps = []
     for action in plan.actions:
         if action.name == "pick":
             g = plan.values[action.values[2]]
-            grasps[action.objects[0]] = sapien.Pose(g[:3], g[3:7])
+            grasps.append((action.objects[0], sapien.Pose(g[:3], g[3:7])))
     segments = cast(list[dict[str, object]], to_json(timed, ctx.world.joint_names)["segments"])
     frames: list[Any] = list(
         replay_frames(

@@ -13,13 +13,14 @@ def replay_frames(
     built: BuiltScene,
     segments: list[dict[str, object]],
     joint_names: list[str],
-    grasps: dict[str, sapien.Pose],
+    grasps: list[tuple[str, sapien.Pose]],
     gripper_pose: Callable[[np.ndarray], sapien.Pose],
     fps: float = 8.0,
 ) -> Iterator[np.ndarray]:
     """Frames at `fps` (simulated time) with held food following the gripper and doors swinging.
 
-    `grasps` maps each food to its grasp in the object's frame; `joint_names` is the order of the
+    `grasps` are the plan's picks in order, each food with its grasp in the food's frame (a food picked twice
+    is held by two grasps); `joint_names` is the order of the
     stored positions, mapped here onto SAPIEN's joint order by name; `gripper_pose` is forward
     kinematics for a stored configuration.
     """
@@ -27,6 +28,8 @@ def replay_frames(
     robot = built.robot
     order = [joint_names.index(j.name) for j in robot.active_joints]
     holding: str | None = None
+    grasp = sapien.Pose()
+    picks_left = list(grasps)
     for segment in segments:
         times = np.asarray(segment["times"], dtype=float)
         positions = np.asarray(segment["positions"], dtype=float)
@@ -45,7 +48,9 @@ def replay_frames(
                 angle = float(angles[i]) if isinstance(angles, list) else a0 + (a1 - a0) * (i / max(1, len(times) - 1))
                 q[[j.name for j in art.active_joints].index(str(joint))] = angle
                 art.set_qpos(q)
+            if held and held != holding and picks_left:  # a new hold: the next pick's grasp
+                grasp = picks_left.pop(0)[1]
             holding = str(held) if held else None
             if holding is not None:
-                built.actors[holding].set_pose(gripper_pose(positions[i]) * grasps[holding].inv())
+                built.actors[holding].set_pose(gripper_pose(positions[i]) * grasp.inv())
             yield take_picture(built, camera).rgb

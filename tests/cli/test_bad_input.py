@@ -96,6 +96,8 @@ CASES = [
     ("render-into-user-folder", ["render", TASK, "--out", "thesis"], 2, "pigi did not write"),
     ("render-onto-file", ["render", TASK, "--out", "file.txt"], 2, "is a file"),
     ("plan-into-user-folder", ["plan", PICK, "--out", "thesis"], 2, "pigi did not write"),
+    ("execute-no-folder", ["execute", "nowhere"], 2, "not a folder"),
+    ("execute-a-user-folder", ["execute", "thesis"], 2, "no spec.json"),
     ("demo-into-user-folder", ["demo", "--out", "thesis"], 2, "pigi did not write"),
     ("render-into-marked-folder-with-user-file", ["render", TASK, "--out", "earlier_run"], 2, "notes.md"),
     ("render-into-working-directory", ["render", TASK, "--out", "."], 2, "working directory"),

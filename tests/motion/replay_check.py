@@ -21,6 +21,7 @@ import sapien
 import trimesh
 from mplib.pymp.collision_detection import fcl
 
+from pigi_sapien.execution.plan_folder import holds_of
 from pigi_sapien.motion.timing import ACCELERATION, VELOCITY
 from pigi_sapien.world.builder import build_scene
 from pigi_sapien.world.sampler import object_geometry
@@ -206,22 +207,12 @@ Poses = dict[str, list[sapien.Pose]]
 
 def _parse_values(plan: dict) -> tuple[Poses, dict[str, list[sapien.Pose | None]]]:  # type: ignore[type-arg]
     """Grasps (in the food's frame) and placements of each food in the plan's order (a food picked twice is
-    held by two grasps), from plan.json's bound values."""
+    held by two grasps), from plan.json's bound values (`execution.plan_folder.holds_of`)."""
     grasps: Poses = {}
     places: dict[str, list[sapien.Pose | None]] = {}
-    for action in plan["actions"]:
-        name, rest = action.split("(", 1)
-        if ";" not in rest:
-            continue  # move(q0, q1*): no objects
-        objects, values = rest.rstrip(")").split(";")
-        food = objects.split(",")[0].strip()
-        symbols = [v.strip() for v in values.split(",")]
-        if name == "pick":
-            g = plan["values"][symbols[2]]
-            grasps.setdefault(food, []).append(sapien.Pose(g[:3], g[3:7]))
-        if name == "place":  # a placement not bound by the plan (none here so far) leaves the food as let go
-            p = plan["values"].get(symbols[0])
-            places.setdefault(food, []).append(sapien.Pose(p[:3], p[3:7]) if p is not None else None)
+    for hold in holds_of(tuple(plan["actions"]), plan["values"]):
+        grasps.setdefault(hold.food, []).append(hold.grasp)
+        places.setdefault(hold.food, []).append(hold.placement)  # None: the food stays as let go
     return grasps, places
 
 
