@@ -35,6 +35,16 @@ class ExecuteWorker:
         return {"task": task, "seed": seed, "solved": True, **json.loads(result.read_text())}
 
 
+def _recorded(task: str, seed: int, out: str) -> dict[str, object]:
+    folder = Path(out) / f"{task}-{seed}"
+    result = folder / "execution" / "execution.json"
+    if not (folder / "trajectory.json").is_file():
+        return {"task": task, "seed": seed, "solved": False}
+    if not result.is_file():
+        return {"task": task, "seed": seed, "solved": True, "error": "not executed"}
+    return {"task": task, "seed": seed, "solved": True, **json.loads(result.read_text())}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--problems", type=int, default=20)
@@ -42,15 +52,19 @@ def main() -> None:
     parser.add_argument("--out", default="outputs/execute_solutions")
     parser.add_argument("--tasks", nargs="*", default=None, help="default: the four tasks and the two real ones")
     parser.add_argument("--reuse", action="store_true", help="execute the solutions already in OUT, plan the rest")
+    parser.add_argument("--summary", action="store_true", help="only print the table of the executions in OUT")
     args = parser.parse_args()
     if args.tasks is None:
         from pigi_sapien.paths import shared_partnet_dir
 
         args.tasks = [*TASKS, *(REAL_TASKS if shared_partnet_dir() is not None else ())]
     jobs = [(t, s, args.out, args.reuse) for t in args.tasks for s in range(args.problems)]
-    results = list(run_jobs(ExecuteWorker, (), jobs, args.workers))
-    Path(args.out).mkdir(parents=True, exist_ok=True)
-    (Path(args.out) / "executions.json").write_text(json.dumps(results, indent=1) + "\n")
+    if args.summary:
+        results = [_recorded(*job[:3]) for job in jobs]
+    else:
+        results = list(run_jobs(ExecuteWorker, (), jobs, args.workers))
+        Path(args.out).mkdir(parents=True, exist_ok=True)
+        (Path(args.out) / "executions.json").write_text(json.dumps(results, indent=1) + "\n")
     head = f"{'task':26s} {'solved':>7s} {'succeeded':>10s} {'share':>6s}"
     print(f"{head} {'arm rad':>8s} {'base m':>7s} {'sideways':>9s}")
     for task in args.tasks:
@@ -69,7 +83,7 @@ def main() -> None:
             if "error" in r:
                 print(f"    seed {r['seed']}: execute failed to run: {r['error']}")
             elif not r["success"] or r["failure"]:
-                failure = r["failure"] or {}
+                failure: dict[str, object] = r["failure"] or {}  # type: ignore[assignment]
                 verdict = "ok" if r["success"] else "FAILED"
                 print(f"    seed {r['seed']}: {verdict} {failure.get('kind')}: {failure.get('cause')}")
                 causes[str(failure.get("cause", "")).split(":")[0]] += 1

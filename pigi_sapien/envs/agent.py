@@ -29,9 +29,9 @@ EXECUTION_MODE = "whole_body_pd_joint_pos_vel"
 BASE_GAINS = (1e5, 1e4, 1e5)
 TORSO_GAINS = (1e5, 1e4, 1e4)
 HEAD_GAINS = (1e5, 1e5, 1e5)
-# How far (metres) below the planned closing value the fingers are driven while closed: the drive pushes
-# the pads into what they hold with stiffness x squeeze (10 N a finger, up to mani-skill's 100 N limit).
-SQUEEZE = 0.01
+# How far (metres) below 0 a finger target may go: an executed grasp drives the fingers past the planned
+# closing value (`ExecutionSettings.squeeze`), so that the drive presses the pads into what they hold.
+SQUEEZE_RANGE = 0.05
 
 
 @register_agent()
@@ -63,7 +63,7 @@ class PlanFetch(Fetch):  # type: ignore[misc]
             head=PDJointPosControllerConfig(list(FETCH.group("head")), None, None, *HEAD_GAINS, normalize_action=False),
             gripper=PDJointPosMimicControllerConfig(
                 list(FETCH.group("gripper")),
-                -SQUEEZE,
+                -SQUEEZE_RANGE,
                 FETCH.gripper.opening,
                 self.gripper_stiffness,
                 self.gripper_damping,

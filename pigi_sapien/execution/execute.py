@@ -33,7 +33,11 @@ CONTROLLED = ("base", "torso", "arm", "head", "gripper")  # the execution mode's
 
 @dataclass(frozen=True)
 class ExecutionSettings:
-    squeeze: float = 0.01  # metres the fingers are driven past the planned closing value (`reference`)
+    # Metres the fingers are driven past the planned closing value (`reference`): with mani-skill's gripper
+    # stiffness (1000 N/m) the pads press 20 N each into what they hold (Fetch's fingers are rated 60 N). At
+    # 10 N three of the first 28 executions let the food slip on the lift (a box held at an angle, a
+    # cucumber held above its middle), at 20 N none did.
+    squeeze: float = 0.02
     grip: bool = True  # False: the fingers never close (a check that success needs the grasp)
     settle: float = 1.0  # seconds held still after the last segment, before evaluate()
     gif_fps: float = 5.0  # frames per simulated second in the GIF (0: no GIF)

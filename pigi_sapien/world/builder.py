@@ -147,11 +147,14 @@ class DoorDrive:
 
     stiffness: float
     damping: float
-    friction: float = 0.0
+    # PhysX's joint friction coefficient; None keeps the model's (a PartNet-Mobility URDF may give one). PhysX
+    # scales it by the load on the joint, so on a heavy door even 0.05 holds against a hand's pull: free
+    # doors have none, and damping alone stops them.
+    friction: float | None = None
 
 
 HELD = DoorDrive(stiffness=200.0, damping=20.0)
-FREE = DoorDrive(stiffness=0.0, damping=2.0, friction=0.2)
+FREE = DoorDrive(stiffness=0.0, damping=2.0, friction=0.0)
 
 
 def add_lights(scene: sapien.Scene) -> None:
@@ -210,6 +213,6 @@ def add_objects(built: BuiltScene, doors: DoorDrive) -> None:
             for joint, target in zip(art.active_joints, qpos, strict=True):
                 joint.set_drive_properties(stiffness=doors.stiffness, damping=doors.damping)
                 joint.set_drive_target(target)
-                if doors.friction:
+                if doors.friction is not None:
                     joint.set_friction(doors.friction)
         built.segments[obj.name] = [link.entity for name, link in links.items() if name not in door_links]

@@ -132,3 +132,23 @@ def test_evaluate_reads_the_goal_from_the_simulator() -> None:
         assert not kitchen.goal_state().holds
     finally:
         env.close()
+
+
+def test_rgb_and_segmentation_come_from_the_projects_camera() -> None:
+    env = gym.make(ENV_IDS["one_fridge_table_pick"], obs_mode="rgb+segmentation")
+    try:
+        obs, _ = env.reset(seed=2)
+        kitchen = _kitchen(env)
+        assert kitchen.spec is not None
+        camera = kitchen.spec.camera
+        picture = obs["sensor_data"]["scene"]
+        assert tuple(picture["rgb"].shape) == (1, camera.height, camera.width, 3)
+        seen = set(np.unique(picture["segmentation"].numpy()).tolist())
+        ids = kitchen.segment_ids()
+        # Every fridge and table is in view, under its own ids (food may be behind a shut door).
+        for name in (o.name for o in kitchen.spec.objects if o.kind != "food"):
+            assert seen & set(ids[name]), name
+        robot = {link.entity.per_scene_id for link in kitchen.agent.robot._objs[0].links}
+        assert seen & robot
+    finally:
+        env.close()

@@ -2,6 +2,8 @@
 left open fails evaluate(), and the report names the grasp that missed."""
 
 import json
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -12,7 +14,7 @@ from pigi_sapien.errors import PigiError
 from pigi_sapien.execution.execute import ExecutionSettings, execute_plan
 from pigi_sapien.execution.plan_folder import PlanFolder
 from pigi_sapien.execution.reference import Reference
-from pigi_sapien.paths import TASKS_DIR
+from pigi_sapien.paths import REPO_DIR, TASKS_DIR
 from pigi_sapien.robot.model import FETCH
 
 TASK, SEED = "one_fridge_table_pick", 14  # a short plan: the fridge door open, the food picked from inside
@@ -33,6 +35,20 @@ def test_the_plan_executed_in_physics_holds_the_food(plan_dir: Path) -> None:
     assert report.food_offset is not None and report.food_offset < 0.02
     assert report.tracking["arm"] < 0.05
     assert len(report.segments) == len(PlanFolder.read(plan_dir).segments)
+
+
+def test_a_door_pulled_by_its_grasped_handle_follows_the_hand(tmp_path: Path) -> None:
+    """Seed 0 starts with the fridge shut: the hand closes on the handle and pulls, and the door, free on
+    its hinge (no drive, no friction), follows it to the planned angle; then the food is picked."""
+    result = plan_problem(load_task(TASKS_DIR / f"{TASK}.yaml"), 0, PlanOptions(gif=False), tmp_path)
+    assert result.plan is not None
+    folder = PlanFolder.read(tmp_path)
+    pulls = [s for s in folder.segments if s.kind == "pull"]
+    assert pulls, "the plan opens the door"
+    report = execute_plan(folder)
+    assert report.success, (report.goal, report.failure)
+    for pull in pulls:
+        assert report.segments[pull.index]["ok"], report.segments[pull.index]
 
 
 def test_the_same_plan_with_the_gripper_left_open_fails(plan_dir: Path) -> None:
@@ -69,3 +85,28 @@ def test_a_folder_that_is_not_a_solved_plan_is_refused(plan_dir: Path, tmp_path:
     (tmp_path / "plan.json").write_text("{")
     with pytest.raises(PigiError, match="not valid JSON"):
         PlanFolder.read(tmp_path)
+
+
+def test_pigi_execute_writes_the_report_and_the_gif(plan_dir: Path, tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    command = [sys.executable, "-m", "pigi_sapien.cli.main", "execute", str(plan_dir), "--out", str(out)]
+    done = subprocess.run(command, capture_output=True, text=True, cwd=REPO_DIR)
+    assert done.returncode == 0, done.stderr
+    assert "execution succeeded" in done.stdout
+    report = json.loads((out / "execution.json").read_text())
+    assert report["success"] and report["task"] == TASK and report["seed"] == SEED
+    assert (out / "execution.gif").read_bytes()[:3] == b"GIF"
+
+
+@pytest.mark.slow
+def test_pigi_plan_execute_plans_then_executes(tmp_path: Path) -> None:
+    out = tmp_path / "plan"
+    command = [sys.executable, "-m", "pigi_sapien.cli.main", "plan", str(TASKS_DIR / f"{TASK}.yaml")]
+    done = subprocess.run(
+        [*command, "--seed", str(SEED), "--execute", "--no-gif", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        cwd=REPO_DIR,
+    )
+    assert done.returncode == 0, done.stderr
+    assert json.loads((out / "execution" / "execution.json").read_text())["success"]
