@@ -90,7 +90,10 @@ def execute_plan(
         reference = Reference(folder, settings.squeeze, settings.grip)
         monitor = Monitor(built, folder)
         robot_names = [j.name for j in kitchen.agent.robot.get_active_joints()]
-        groups = {g: [folder.joint_names.index(j) for j in FETCH.group(g)] for g in ("base", "torso", "arm", "gripper")}
+        # Indices into the plan's joint order, found once (the loop below runs 60 times a simulated second).
+        columns = {g: [folder.joint_names.index(j) for j in FETCH.group(g)] for g in CONTROLLED}
+        groups = {g: columns[g] for g in ("base", "torso", "arm")}
+        robot_order = np.array([robot_names.index(n) for n in folder.joint_names])
         dt = 1.0 / CONTROL_FREQ
         steps = math.ceil((reference.duration + settings.settle) / dt)
         every = max(1, round(CONTROL_FREQ / settings.gif_fps)) if gif is not None and settings.gif_fps > 0 else 0
@@ -107,12 +110,10 @@ def execute_plan(
                 current = target.segment
                 monitor.begin(folder.segments[current])
                 segment_tracking = {g: 0.0 for g in groups}
-            env.step(_action(target.position, target.velocity, target.fingers, folder))
+            env.step(_action(target.position, target.velocity, target.fingers, columns))
             q = kitchen.agent.robot.get_qpos()[0].numpy()
-            here = np.array([q[robot_names.index(n)] for n in folder.joint_names])
-            for group, index in groups.items():
-                if group == "gripper":
-                    continue  # the gripper is driven past the plan on purpose (the squeeze)
+            here = q[robot_order]
+            for group, index in groups.items():  # not the gripper: it is driven past the plan on purpose
                 error = float(np.abs(_wrap(here[index] - target.position[index], group)).max())
                 segment_tracking[group] = max(segment_tracking[group], error)
                 tracking[group] = max(tracking[group], error)
@@ -150,12 +151,12 @@ def execute_plan(
         env.close()
 
 
-def _action(position: np.ndarray, velocity: np.ndarray, fingers: float, folder: PlanFolder) -> np.ndarray:
+def _action(position: np.ndarray, velocity: np.ndarray, fingers: float, columns: dict[str, list[int]]) -> np.ndarray:
     """The execution mode's action: positions and velocities of base, torso and arm, the head's positions,
-    the gripper's one target (`agent.PlanFetch`)."""
+    the gripper's one target (`agent.PlanFetch`); `columns`: each group's joints in the plan's order."""
     parts: list[np.ndarray] = []
     for group in CONTROLLED:
-        index = [folder.joint_names.index(j) for j in FETCH.group(group)]
+        index = columns[group]
         if group == "gripper":
             parts.append(np.array([fingers]))
         elif group == "head":
