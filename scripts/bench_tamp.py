@@ -2,8 +2,10 @@
 
 For every problem: BATCH-SORTED-TAMP with the Baseline scorer and a timeout; every refined skeleton's
 time is logged with its outcome. Prints, per task: problems solved within the timeout, median planning
-time, median per-skeleton refinement time for feasible and for infeasible skeletons, and how many
-skeletons the per-skeleton time cap (a safety net) stopped rather than the sample budget.
+time, the total, median per-skeleton refinement time for feasible and for infeasible skeletons, and how
+many skeletons the per-skeleton time cap (a safety net) stopped rather than the sample budget. A problem
+not solved counts at its planning time (the timeout): a median over the solved ones alone would improve
+when a planner fails more.
 
 For tasks on real fridges (`tasks/*_real.yaml`) it also prints the median against the same task on the
 generated fridges and a table per real fridge model.
@@ -92,8 +94,8 @@ def main() -> None:
                 flush=True,
             )
     print(
-        f"\n{'task':22s} {'solved':>8s} {'median plan s':>14s} {'feasible skel s':>16s} {'infeasible skel s':>18s}"
-        f" {'time-capped':>11s}"
+        f"\n{'task':22s} {'solved':>8s} {'median plan s':>14s} {'total s':>8s} {'feasible skel s':>16s}"
+        f" {'infeasible skel s':>18s} {'time-capped':>11s}"
     )
     for task in args.tasks:
         rows = [r for (t, _), r in done.items() if t == task and r["seed"] < args.problems]
@@ -108,10 +110,10 @@ def main() -> None:
         def med(values: list[float]) -> str:
             return f"{statistics.median(values):.2f} (n={len(values)})" if values else "-"
 
-        plan_times = [r["planning_seconds"] for r in solved]
+        plan_times = [r["planning_seconds"] for r in rows]
         print(
-            f"{task:22s} {len(solved):3d}/{len(rows):<4d} {med(plan_times):>14s} {med(feasible):>16s} "
-            f"{med(infeasible):>18s} {capped:11d}"
+            f"{task:22s} {len(solved):3d}/{len(rows):<4d} {med(plan_times):>14s} {sum(plan_times):8.1f}"
+            f" {med(feasible):>16s} {med(infeasible):>18s} {capped:11d}"
         )
     real_fridge_summary(args.tasks, done, args.problems)
 
@@ -121,12 +123,8 @@ def real_fridge_summary(tasks: list[str], done: dict[tuple[str, int], dict[str, 
     per fridge model the problems it stood in and how many were solved."""
     medians = {}
     for task in tasks:
-        solved = [
-            r["planning_seconds"]
-            for (t, s), r in done.items()
-            if t == task and s < problems and r["status"] == "solved"
-        ]
-        medians[task] = statistics.median(solved) if solved else None
+        times = [r["planning_seconds"] for (t, s), r in done.items() if t == task and s < problems]
+        medians[task] = statistics.median(times) if times else None
     for task in tasks:
         base = task.removesuffix("_real")
         real, generated = medians.get(task), medians.get(base)
@@ -140,9 +138,9 @@ def real_fridge_summary(tasks: list[str], done: dict[tuple[str, int], dict[str, 
     if models:
         print(f"\n{'real fridge model':22s} {'problems':>9s} {'solved':>7s} {'median plan s':>14s}")
         for key, rows in sorted(models.items()):
-            times = [r["planning_seconds"] for r in rows if r["status"] == "solved"]
-            median = f"{statistics.median(times):.2f}" if times else "-"
-            print(f"{key:22s} {len(rows):9d} {len(times):7d} {median:>14s}")
+            solved = sum(r["status"] == "solved" for r in rows)
+            median = statistics.median(r["planning_seconds"] for r in rows)
+            print(f"{key:22s} {len(rows):9d} {solved:7d} {median:14.2f}")
 
 
 if __name__ == "__main__":

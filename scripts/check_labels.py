@@ -7,7 +7,8 @@ and code version, is left out). A change meant to make labelling faster without 
 
 The scene of a problem is sampled again from its seed, so run it on a machine of the generating kind: settling
 steps PhysX, whose last bits differ between CPUs (`scripts/check_scenes.py` says whether a machine re-samples
-a dataset's scenes as recorded). `--recorded` labels the committed scenes themselves instead (on any machine),
+a dataset's scenes as recorded). `--recorded` labels the committed scenes themselves instead (on any machine;
+the only mode for a dataset that `pigi generate --scenes` labelled),
 which is how a change meant to alter labels is measured: it prints how many skeletons' labels changed, and
 which. Exit 1 when any file differs.
 
@@ -49,8 +50,9 @@ def main() -> None:
     args = parser.parse_args()
     committed = open_dataset(args.dataset)
     recorded = committed.identity
-    if "scenes" in recorded:
-        parser.exit(2, f"{args.dataset} was labelled in recorded scenes (--scenes): relabel it with `pigi generate`\n")
+    if "scenes" in recorded and not args.recorded:
+        # Its scenes were another dataset's: sampling its seeds again says nothing about it.
+        parser.exit(2, f"{args.dataset} was labelled in recorded scenes (`pigi generate --scenes`): use --recorded\n")
     missing = sorted(set(args.seeds) - set(committed.seeds()))
     if missing:
         parser.exit(2, f"{args.dataset} has no problems {missing}\n")

@@ -19,6 +19,7 @@ import numpy as np
 import sapien
 from mplib.pymp.collision_detection import fcl
 
+from pigi_sapien.motion.box_cull import obstacle_candidates
 from pigi_sapien.motion.shapes import Obstacles, RigidPieces, RobotShapes, collide, local_box, pose_vector, world_box
 from pigi_sapien.robot.fetch import fetch_files
 from pigi_sapien.robot.model import FETCH
@@ -162,6 +163,14 @@ class CollisionWorld:
         self._to_mplib = np.array([sapien_names.index(n) for n in self.joint_names])
         # Geometry is built once per entity; syncing only moves it.
         self._pieces = {name: [_pieces(e) for e in entities] for name, entities in built.segments.items()}
+        self._local_boxes = {
+            (name, i): (
+                np.array([p.centre for p in pieces], dtype=np.float64).reshape(-1, 3),
+                np.array([p.half for p in pieces], dtype=np.float64).reshape(-1, 3),
+            )
+            for name, entity_pieces in self._pieces.items()
+            for i, pieces in enumerate(entity_pieces)
+        }
         self._placed: dict[str, list[_Placed]] = {}
         self._groups: dict[str, Obstacles] = {}  # per object
         # Each entity's pieces as last placed, with the pose (p, q) they were placed at.
@@ -223,7 +232,21 @@ class CollisionWorld:
         cached = self._entity_cache.get((name, index))
         if cached is not None and cached[0] == key:
             return cached[1]
-        placed = [_place(piece, pose) for piece in self._pieces[name][index]]
+        pieces = self._pieces[name][index]
+        if not pieces:
+            placed: list[_Placed] = []
+        else:
+            # `_place`'s boxes for every piece at once: the same products (a stacked matmul), to the last bit.
+            worlds = [pose * piece.local_pose for piece in pieces]
+            frames = np.array([w.to_transformation_matrix() for w in worlds], dtype=np.float64)
+            rotations, translations = frames[:, :3, :3], frames[:, :3, 3]
+            local_centres, local_halves = self._local_boxes[(name, index)]
+            centres = (rotations @ local_centres[:, :, None])[:, :, 0] + translations
+            halves = (np.abs(rotations) @ local_halves[:, :, None])[:, :, 0]
+            placed = [
+                _Placed(fcl.CollisionObject(piece.geometry, w.p, w.q), c, h)
+                for piece, w, c, h in zip(pieces, worlds, centres, halves, strict=True)
+            ]
         self._entity_cache[(name, index)] = (key, placed)
         return placed
 
@@ -309,13 +332,21 @@ class CollisionWorld:
         self._check_time()
         family = name.split(":")[0]
         hits: set[str] = set()
-        for mine in self._placed.get(name, []):
-            for k in self.obstacles.near(mine.centre, mine.half):
-                owner = self.obstacles.owners[k]
-                if owner.split(":")[0] == family or owner in hits:
-                    continue
-                if collide(mine.object, self.obstacles.objects[k]):
-                    hits.add(owner)
+        group = self._groups.get(name) if name in self._placed else None
+        if group is None or not group.objects or not self.obstacles.objects:
+            return []
+        # Every (piece, obstacle) pair whose boxes meet, pieces in order, obstacles in order within each: the
+        # order a loop over the pieces would test them in. A real door has ~60 pieces.
+        close = obstacle_candidates(
+            np.arange(len(group.objects)), group.centres, group.halves, self.obstacles.centres, self.obstacles.halves
+        )
+        owners, others = self.obstacles.owners, self.obstacles.objects
+        for i, k in close.tolist():
+            owner = owners[k]
+            if owner.split(":")[0] == family or owner in hits:
+                continue
+            if collide(group.objects[i], others[k]):
+                hits.add(owner)
         self.log.touched.update(hits)
         return sorted(hits)
 

@@ -9,6 +9,8 @@ width plus CLEARANCE on each side before the approach, closes them until they to
 along the finger axis, inside the pads), carries at that width, and opens by CLEARANCE again to let go.
 """
 
+from collections import OrderedDict
+
 import numpy as np
 import sapien
 import trimesh
@@ -34,12 +36,29 @@ def finger_joint(world_joint_names: list[str], q: np.ndarray) -> float:
     return float(q[world_joint_names.index(FETCH.group("gripper")[0])])
 
 
+_SURFACES: "OrderedDict[tuple[bytes, tuple[int, ...], str, int], np.ndarray]" = OrderedDict()
+_SURFACES_KEPT = 256  # ~36 kB each: a problem's foods at their poses and doors' handles at their angles
+
+
 def hull_surface(points: np.ndarray, count: int = 1500) -> np.ndarray:
     """The vertices plus evenly spread points on their convex hull's surface (seeded, so deterministic):
-    a box's eight corners never lie between the pads, its faces do."""
+    a box's eight corners never lie between the pads, its faces do. Read-only.
+
+    Remembered by the points' exact bytes: every skeleton of a problem grasps its food where it starts and
+    every pull of a door takes its handle at the door's start angle, and the hull (~2.5 ms) is the same."""
+    key = (points.tobytes(), points.shape, points.dtype.str, count)
+    found = _SURFACES.get(key)
+    if found is not None:
+        _SURFACES.move_to_end(key)
+        return found
     hull = trimesh.Trimesh(points).convex_hull
     samples, _ = trimesh.sample.sample_surface(hull, count, seed=0)
-    return np.concatenate([points, np.asarray(samples)])
+    surface = np.concatenate([points, np.asarray(samples)])
+    surface.setflags(write=False)
+    _SURFACES[key] = surface
+    if len(_SURFACES) > _SURFACES_KEPT:
+        _SURFACES.popitem(last=False)
+    return surface
 
 
 def closing_width(points: np.ndarray, grasp: sapien.Pose) -> tuple[sapien.Pose, float] | None:

@@ -97,23 +97,27 @@ def _surface_entry(triangles: np.ndarray, origin: np.ndarray, direction: np.ndar
     return float(t[hit].min()) if hit.any() else None
 
 
-def _entry(pieces: list[np.ndarray], origin: np.ndarray, direction: np.ndarray) -> float | None:
-    """How far along `direction` from `origin` the line first enters one of the convex pieces (vertex
-    arrays), or None where it misses them all: each piece is the intersection of its hull's half-spaces."""
-    first: float | None = None
+def _entries(pieces: list[np.ndarray], origins: np.ndarray, direction: np.ndarray) -> list[float | None]:
+    """For each origin (rows), how far along `direction` the line from it first enters one of the convex
+    pieces (vertex arrays), or None where it misses them all: each piece is the intersection of its hull's
+    half-spaces, computed once for all the lines."""
+    first = np.full(len(origins), np.inf)
     for piece in pieces:
         hull = ConvexHull(piece, qhull_options="QJ")
         normals, offsets = hull.equations[:, :3], hull.equations[:, 3]
-        rate, level = normals @ direction, normals @ origin + offsets  # inside: level + t * rate <= 0
+        rate = normals @ direction
+        # (lines, faces); inside: level + t * rate <= 0. A product per line, as for one line, to the last bit.
+        level = np.stack([normals @ origin + offsets for origin in origins])
         parallel = np.abs(rate) < 1e-12
-        if np.any(parallel & (level > 0)):
-            continue
-        bounds = -level[~parallel] / rate[~parallel]
-        enter = float(np.max(bounds[rate[~parallel] < 0], initial=-np.inf))
-        leave = float(np.min(bounds[rate[~parallel] > 0], initial=np.inf))
-        if enter <= leave and (first is None or enter < first):
-            first = enter
-    return first
+        misses = np.any(level[:, parallel] > 0, axis=1)
+        moving = ~parallel
+        bounds = -level[:, moving] / rate[moving]
+        entering, leaving = rate[moving] < 0, rate[moving] > 0
+        enter = np.max(np.where(entering, bounds, -np.inf), axis=1, initial=-np.inf)
+        leave = np.min(np.where(leaving, bounds, np.inf), axis=1, initial=np.inf)
+        hit = ~misses & (enter <= leave)
+        first = np.where(hit & (enter < first), enter, first)
+    return [float(t) if np.isfinite(t) or t == -np.inf else None for t in first]
 
 
 def press_pose(ctx: Context, door: DoorFrame, angle: float, share: float, fingers: float) -> sapien.Pose | None:
@@ -136,10 +140,10 @@ def press_pose(ctx: Context, door: DoorFrame, angle: float, share: float, finger
     behind = centre - n  # a metre inside the fridge, door shut: the lines run out through the leaf
     reach = (fingers + FINGER_WIDTH) * np.linspace(-1.0, 1.0, 7)
     heights = FETCH.gripper.pad_z * np.linspace(-1.0, 1.0, 5)
-    origins = [behind + a * across + h * axis for a in reach for h in heights]
+    origins = np.array([behind + a * across + h * axis for a in reach for h in heights])
     # The first thing in the fingertips' way: a collision piece, or the visual surface where a piece cuts
     # inside it (a real door's convex pieces miss bin lips by millimetres; the fingers would press into them).
-    entries = [_entry(pieces, o, n) for o in origins] + [_surface_entry(triangles, o, n) for o in origins]
+    entries = _entries(pieces, origins, n) + [_surface_entry(triangles, o, n) for o in origins]
     found = [t for t in entries if t is not None]
     if not found:
         return None

@@ -180,3 +180,44 @@ def test_a_door_synced_after_it_swings_is_where_a_fresh_checker_puts_it(world: C
     finally:
         fridge.set_qpos(q0)
         world.sync_object("fridge1")
+
+
+def test_a_swung_door_meets_what_testing_every_pair_finds(world: CollisionWorld) -> None:
+    """`object_collisions` culls by boxes; FCL on every pair of the door's pieces and the other objects'
+    is the reference, over doors swung to random angles with a food item dropped where a door's piece is
+    (a real fridge's door has ~60 pieces)."""
+    rng = np.random.default_rng(4)
+    fridges = {name: world.built.articulations[name] for name in ("fridge1", "fridge2")}
+    saved = {name: art.get_qpos().copy() for name, art in fridges.items()}
+    food = next(name for name, obj in world.built.actors.items() if world.built.spec.object(name).kind == "food")
+    food_pose = world.built.actors[food].pose
+    doors = [name for name in world.built.segments if ":door" in name]
+    met = 0
+    try:
+        for _ in range(25):
+            for name, art in fridges.items():
+                limits = art.get_qlimits()
+                art.set_qpos(rng.uniform(limits[:, 0], np.minimum(limits[:, 1], limits[:, 0] + 3.0)))
+                world.sync_object(name)
+            target = doors[rng.integers(len(doors))]
+            pieces = [i for i, owner in enumerate(world.obstacles.owners) if owner == target]
+            world.built.actors[food].set_pose(sapien.Pose(world.obstacles.centres[rng.choice(pieces)], food_pose.q))
+            world.sync([food])
+            for door in doors:
+                family = door.split(":")[0]
+                owned = zip(world.obstacles.objects, world.obstacles.owners, strict=True)
+                mine = [o for o, owner in owned if owner == door]
+                reference = {
+                    owner
+                    for other, owner in zip(world.obstacles.objects, world.obstacles.owners, strict=True)
+                    if owner.split(":")[0] != family and any(collide(m, other) for m in mine)
+                }
+                assert world.object_collisions(door) == sorted(reference)
+                met += bool(reference)
+    finally:
+        for name, art in fridges.items():
+            art.set_qpos(saved[name])
+            world.sync_object(name)
+        world.built.actors[food].set_pose(food_pose)
+        world.sync([food])
+    assert met >= 10  # the dropped food is met, and other objects where doors swing into them
