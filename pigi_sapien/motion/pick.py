@@ -2,7 +2,7 @@
 then the move there, the approach, the lift and the retreat with the food attached."""
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -59,7 +59,6 @@ def hand_contacts(world: CollisionWorld, grasp: sapien.Pose, opening: float) -> 
 
 GraspCheck = Callable[[sapien.Pose, float], bool]  # (grasp in the food's frame, finger joint holding it) -> usable
 _Grasp = tuple[sapien.Pose, float, float]  # a grasp in the world, the finger joint closed on the food, and opened
-_Reached = tuple[np.ndarray, np.ndarray]  # the arm at the grasp and at the pre-grasp
 
 
 def _clearing_floor(world: CollisionWorld, level: sapien.Pose, bottom: float) -> list[sapien.Pose]:
@@ -159,52 +158,45 @@ def plan_grasp(
                     order, key=lambda k: world.hand_lowest(free[k][0], free[k][2]) < lo[2] + FLOOR_CLEARANCE
                 )
             ]
+        # Grasps the next action can use first (the place it carries the food to: `bind_place` can free the
+        # hand there and reach it), the others after them; judged lazily, as the loop below reaches them
+        # (the judgement solves IK).
+        ordered = _usable_first(free, lambda f: then is None or then(food_pose.inv() * f[0], f[1]))
         seed = free_seed(world, q, centre, approach, rng, check_body=prechecks)
         if isinstance(seed, IKResult):
             failures.append(seed)
             continue
         robot_independent = False
-
-        def reach(grasp: _Grasp, seed: np.ndarray = seed) -> _Reached | None:
-            """IK at the grasp and the pre-grasp, the fingers open (and checked so) up to the grasp."""
-            at_grasp = solve_ik(world, grasp[0], with_fingers(world.joint_names, seed, grasp[2]), rng, tries=4)
+        for grasp, closed, opening in ordered:
+            # The fingers are open (and checked so) in every configuration up to the grasp.
+            at_grasp = solve_ik(world, grasp, with_fingers(world.joint_names, seed, opening), rng, tries=4)
             if at_grasp.q is None:
                 failures.append(at_grasp)
-                return None
-            pre = solve_ik(world, offset(grasp[0], PREGRASP), at_grasp.q, rng, tries=2)
+                continue
+            pre = solve_ik(world, offset(grasp, PREGRASP), at_grasp.q, rng, tries=2)
             if pre.q is None:
                 failures.append(pre)
-                return None
-            return at_grasp.q, pre.q
-
-        # A grasp the next action can use (the place it carries the food to: `bind_place` can free the hand
-        # there and reach it) is preferred to one it cannot.
-        found = _first_usable(free, reach, lambda f: then is None or then(food_pose.inv() * f[0], f[1]))
-        if found is not None:
-            (grasp, closed, _), (grasp_q, pre_q) = found
-            return GraspPlan(pre_q, grasp_q, grasp, food_pose.inv() * grasp, closed)
+                continue
+            return GraspPlan(pre.q, at_grasp.q, grasp, food_pose.inv() * grasp, closed)
     return Failure.summarise(failures, blockers={food} if robot_independent else None)
 
 
-def _first_usable(
-    grasps: list[_Grasp], reach: Callable[[_Grasp], _Reached | None], usable: Callable[[_Grasp], bool]
-) -> tuple[_Grasp, _Reached] | None:
-    """The first grasp the arm reaches that `usable` accepts, else the first it reaches (None: none).
+def _usable_first(grasps: list[_Grasp], usable: Callable[[_Grasp], bool]) -> Iterator[_Grasp]:
+    """The grasps `usable` accepts, in order, then the others, each judged only when reached.
 
-    `usable` is judged only for grasps the arm reaches: it solves IK at the next action's placements, and
-    inside a deep or half-open compartment most grasps fail their own IK, where judging each first cost two
-    thirds of a failing pick's time (two_fridge_in_real seed 16). The rule is that of judging first: the
-    first reached among the usable grasps, else the first reached of the others."""
-    fallback: tuple[_Grasp, _Reached] | None = None
+    Judged before the grasp's own IK: inside a deep or half-open compartment most grasps then fail their IK
+    and their judgement (IK at the next place) was spent for nothing, two thirds of a failing pick's time on
+    two_fridge_in_real seed 16. Judging only the grasps the arm reaches, by the same rule, cut that problem
+    from 87 to 37 s and two_fridge_in_real's median by a third (commit 4fc87f4, README "Real fridges"), but
+    draws other random numbers and so changes some labels (4 of 1358 sampled; four skeletons the test sets
+    call feasible fail with it): it waits for the next relabelling of the datasets."""
+    later = []
     for grasp in grasps:
-        reached = reach(grasp)
-        if reached is None:
-            continue
         if usable(grasp):
-            return grasp, reached
-        if fallback is None:
-            fallback = (grasp, reached)
-    return fallback
+            yield grasp
+        else:
+            later.append(grasp)
+    yield from later
 
 
 LIFT = 0.025  # metres the food is raised before the retreat

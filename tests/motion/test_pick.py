@@ -8,7 +8,7 @@ import sapien
 
 from pigi_sapien.config.task import load_task
 from pigi_sapien.motion.collision_world import CollisionWorld, hand_height
-from pigi_sapien.motion.pick import FLOOR_CLEARANCE, LIFT, GraspPlan, _first_usable, plan_grasp
+from pigi_sapien.motion.pick import FLOOR_CLEARANCE, LIFT, GraspPlan, _usable_first, plan_grasp
 from pigi_sapien.motion.results import Failure
 from pigi_sapien.robot.model import FETCH
 from pigi_sapien.world.crops import entity_points
@@ -115,24 +115,15 @@ def test_flat_food_on_a_deep_floor_is_taken_from_above(shared_partnet: Path, tmp
         assert world.hand_lowest(plan.grasp_world, 0.05) >= bottom + FLOOR_CLEARANCE - 1e-3
 
 
-def test_a_grasp_the_next_action_can_use_is_preferred_and_judged_only_once_reached() -> None:
-    """The lookahead solves IK, so `plan_grasp` judges a grasp only when the arm reaches it."""
-    grasps = [(sapien.Pose([float(i), 0.0, 0.0]), 0.0, 0.01) for i in range(6)]
-    reached: list[float] = []
+def test_grasps_the_next_action_can_use_come_first_each_judged_when_reached() -> None:
+    """The lookahead solves IK, so `plan_grasp` judges a grasp only when its turn comes."""
+    grasps = [(sapien.Pose([float(i), 0.0, 0.0]), 0.0, 0.01) for i in range(5)]
     judged: list[float] = []
-
-    def reach(grasp: tuple[sapien.Pose, float, float]) -> tuple[np.ndarray, np.ndarray] | None:
-        reached.append(float(grasp[0].p[0]))
-        return (np.full(2, reached[-1]), np.zeros(2)) if reached[-1] in (1.0, 2.0, 4.0) else None
 
     def usable(grasp: tuple[sapien.Pose, float, float]) -> bool:
         judged.append(float(grasp[0].p[0]))
-        return judged[-1] in (0.0, 4.0)
+        return judged[-1] in (1.0, 3.0)
 
-    found = _first_usable(grasps, reach, usable)
-    assert found is not None and float(found[0][0].p[0]) == 4.0 and found[1][0][0] == 4.0
-    assert reached == [0.0, 1.0, 2.0, 3.0, 4.0] and judged == [1.0, 2.0, 4.0]  # 0 was not reached: not judged
-    # None usable: the first reached; none reached: None.
-    found = _first_usable(grasps, reach, lambda g: False)
-    assert found is not None and float(found[0][0].p[0]) == 1.0
-    assert _first_usable(grasps, lambda g: None, usable) is None
+    ordered = _usable_first(grasps, usable)
+    assert float(next(ordered)[0].p[0]) == 1.0 and judged == [0.0, 1.0]
+    assert [float(g[0].p[0]) for g in ordered] == [3.0, 0.0, 2.0, 4.0] and len(judged) == 5
