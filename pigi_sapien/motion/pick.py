@@ -186,10 +186,11 @@ def _usable_first(grasps: list[_Grasp], usable: Callable[[_Grasp], bool]) -> Ite
 
     Judged before the grasp's own IK: inside a deep or half-open compartment most grasps then fail their IK
     and their judgement (IK at the next place) was spent for nothing, two thirds of a failing pick's time on
-    two_fridge_in_real seed 16. Judging only the grasps the arm reaches, by the same rule, cut that problem
-    from 87 to 37 s and two_fridge_in_real's median by a third (commit 4fc87f4, README "Real fridges"), but
-    draws other random numbers and so changes some labels (4 of 1358 sampled; four skeletons the test sets
-    call feasible fail with it): it waits for the next relabelling of the datasets."""
+    two_fridge_in_real seed 16. Judging only the grasps the arm reaches, by the same rule (commit 4fc87f4),
+    cut that problem from 87 to 37 s and two_fridge_in_real's 20 problems from 559 to 485 s in all (its
+    median moved with the draws, 5.15 to 5.95 s), but it draws other random numbers and so changes some
+    labels (4 of 1358 sampled; four skeletons the test sets call feasible fail with it): it waits for the
+    next relabelling of the datasets."""
     later = []
     for grasp in grasps:
         if usable(grasp):

@@ -117,7 +117,7 @@ def _entries(pieces: list[np.ndarray], origins: np.ndarray, direction: np.ndarra
         leave = np.min(np.where(leaving, bounds, np.inf), axis=1, initial=np.inf)
         hit = ~misses & (enter <= leave)
         first = np.where(hit & (enter < first), enter, first)
-    return [float(t) if np.isfinite(t) or t == -np.inf else None for t in first]
+    return [None if t == np.inf else float(t) for t in first]  # inf: no piece met
 
 
 def press_pose(ctx: Context, door: DoorFrame, angle: float, share: float, fingers: float) -> sapien.Pose | None:
