@@ -16,12 +16,12 @@ which. Exit 1 when any file differs.
 """
 
 import argparse
-import json
 import sys
 import tempfile
 from pathlib import Path
 
 from pigi_sapien.config.task import TaskConfig
+from pigi_sapien.data.compare import label_diff
 from pigi_sapien.data.generate import generate, identity
 from pigi_sapien.data.record import LABEL_FILES
 from pigi_sapien.data.settings import LabelSettings
@@ -32,13 +32,6 @@ def _label_texts(folder: DatasetFolder, seed: int) -> dict[str, str]:
     """A stored problem's label files as written (gunzipped), by name."""
     where = folder.problems / problem_name(seed)
     return {name: read_text(where / stored_name(name)) for name in LABEL_FILES if (where / stored_name(name)).exists()}
-
-
-def _skeleton_labels(text: str | None) -> dict[str, tuple[int, str]]:
-    """Each skeleton's label and reason, by its compact form, from a `skeletons.json`."""
-    if text is None:
-        return {}
-    return {k["compact"]: (int(k["label"]), str(k.get("reason", ""))) for k in json.loads(text)["skeletons"]}
 
 
 def main() -> None:
@@ -59,7 +52,7 @@ def main() -> None:
     config = TaskConfig.model_validate(recorded["task"])
     settings = LabelSettings(**recorded["settings"])
     scenes = {seed: committed.read(seed).spec_json for seed in args.seeds} if args.recorded else None
-    differ = skeletons = flipped = 0
+    differ = 0
     with (
         tempfile.TemporaryDirectory() as tmp,
         create_or_resume(str(Path(tmp) / "ds"), identity(config, min(args.seeds), settings, scenes)) as folder,
@@ -70,17 +63,11 @@ def main() -> None:
             changed = [name for name in LABEL_FILES if mine.get(name) != theirs.get(name)]
             differ += bool(changed)
             print(f"{args.dataset} {seed}: " + (f"DIFFERENT ({', '.join(changed)})" if changed else "identical"))
-            new, old = _skeleton_labels(mine.get("skeletons.json")), _skeleton_labels(theirs.get("skeletons.json"))
-            skeletons += len(old)
-            for compact in sorted(set(new) & set(old)):
-                if new[compact][0] != old[compact][0]:
-                    flipped += 1
-                    was, now = old[compact][1] or "bound", new[compact][1] or "bound"
-                    print(f"    {old[compact][0]} -> {new[compact][0]}: {compact} (was: {was}; now: {now})")
-            if set(new) != set(old):
-                print(f"    the skeletons differ: {len(set(new) ^ set(old))} in one of the two only")
+        diff = label_diff([committed.read(s) for s in sorted(args.seeds)], [folder.read(s) for s in sorted(args.seeds)])
+    for change in diff.changes:
+        print(f"    {change.line()}")
     print(f"{len(args.seeds) - differ} of {len(args.seeds)} problems labelled as recorded")
-    print(f"{flipped} of {skeletons} skeleton labels changed")
+    print(diff.summary())
     sys.exit(1 if differ else 0)
 
 

@@ -3,18 +3,39 @@
 # stopped, so this script can be killed and started again at any time. WORKERS defaults to one per core;
 # BACKEND=ray (and ADDRESS=host:port) runs it on a Ray cluster. Seeds: training problems 0..N-1, test
 # problems from 100000, so that no test scene is a training scene.
+#
+# `bash training/datasets.sh --relabel` labels every committed dataset DIR again with the code here, in its
+# recorded scenes (`--scenes DIR`: the same scenes and skeletons on any machine, so only what the code
+# decides can change), into DIR_relabel; `pigi dataset diff DIR DIR_relabel` then says which labels changed
+# (training/README.md, "Relabelling").
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PIGI=${PIGI:-.venv/bin/pigi}
 OPTS=(--backend "${BACKEND:-local}")
 [ -n "${WORKERS:-}" ] && OPTS+=(--workers "$WORKERS")
 [ -n "${ADDRESS:-}" ] && OPTS+=(--address "$ADDRESS")
-gen() { "$PIGI" generate "$1" -n "$2" --seed "$3" --out "$4" "${OPTS[@]}"; }
+RELABEL=0
+case "${1:-}" in
+  "") ;;
+  --relabel) RELABEL=1 ;;
+  *) echo "usage: bash training/datasets.sh [--relabel]" >&2; exit 2 ;;
+esac
+gen() {
+  if [ "$RELABEL" = 1 ]; then
+    "$PIGI" generate "$1" -n "$2" --seed "$3" --scenes "$4" --out "$4_relabel" "${OPTS[@]}"
+  else
+    "$PIGI" generate "$1" -n "$2" --seed "$3" --out "$4" "${OPTS[@]}"
+  fi
+}
 
 # The authors' first-solution labels on the first 50 training problems, for the label-noise figure
 # (`pigi dataset stats datasets/TASK/train_solutions --against datasets/TASK/train`): in the training set's
 # own scenes (`--scenes`), since another machine can settle a seed into another scene.
-gen_solutions() { "$PIGI" generate "$1" -n 50 --seed 0 --labels solutions --scenes "$3" --out "$2" "${OPTS[@]}"; }
+gen_solutions() {
+  local out=$2
+  [ "$RELABEL" = 1 ] && out=${2}_relabel
+  "$PIGI" generate "$1" -n 50 --seed 0 --labels solutions --scenes "$3" --out "$out" "${OPTS[@]}"
+}
 
 # Training sets: the training instances.
 gen tasks/two_fridge_pick.yaml       150 0 datasets/two_fridge_pick/train

@@ -1,4 +1,4 @@
-"""`pigi generate` and `pigi dataset verify|stats|show|render`: labelled datasets on disk."""
+"""`pigi generate` and `pigi dataset verify|stats|diff|show|render`: labelled datasets on disk."""
 
 import argparse
 import json
@@ -77,7 +77,7 @@ def _recorded_scenes(path: str, config: "TaskConfig", seeds: list[int]) -> dict[
 
 
 def cmd_dataset(args: argparse.Namespace) -> int:
-    return {"verify": _verify, "stats": _stats, "show": _show, "render": _render}[args.action](args)
+    return {"verify": _verify, "stats": _stats, "diff": _diff, "show": _show, "render": _render}[args.action](args)
 
 
 def _verify(args: argparse.Namespace) -> int:
@@ -131,6 +131,26 @@ def _stats(args: argparse.Namespace) -> int:
                 else ""
             )
         )
+    return 0
+
+
+def _diff(args: argparse.Namespace) -> int:
+    from pigi_sapien.data.compare import label_diff
+    from pigi_sapien.data.store import open_dataset
+
+    old, new = open_dataset(args.dir), open_dataset(args.new)  # both checked before either is read
+    if old.identity["task"] != new.identity["task"]:
+        raise PigiError(f"{args.dir} and {args.new} label different tasks: nothing to compare")
+    diff = label_diff(old.records(), new.records())
+    if args.json:
+        print(json.dumps(diff.to_json(), indent=1))
+        return 0
+    if args.list:
+        for change in diff.changes:
+            print(change.line())
+    print(f"{args.dir} -> {args.new}: {diff.summary()}")
+    for reason, n in diff.reasons()[:10]:
+        print(f"  {n:4d}  {reason or 'bound'}")
     return 0
 
 

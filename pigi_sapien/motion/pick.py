@@ -186,11 +186,15 @@ def _usable_first(grasps: list[_Grasp], usable: Callable[[_Grasp], bool]) -> Ite
 
     Judged before the grasp's own IK: inside a deep or half-open compartment most grasps then fail their IK
     and their judgement (IK at the next place) was spent for nothing, two thirds of a failing pick's time on
-    two_fridge_in_real seed 16. Judging only the grasps the arm reaches, by the same rule (commit 4fc87f4),
-    cut that problem from 87 to 37 s and two_fridge_in_real's 20 problems from 559 to 485 s in all (its
-    median moved with the draws, 5.15 to 5.95 s), but it draws other random numbers and so changes some
-    labels (4 of 1358 sampled; four skeletons the test sets call feasible fail with it): it waits for the
-    next relabelling of the datasets."""
+    two_fridge_in_real seed 16. Two other rules were measured (`scripts/bench_tamp.py --problems 20 --timeout
+    300 --workers 1`, six tasks) and left out, since both draw other random numbers (other labels) and
+    neither made planning faster where it counts:
+    - judging only the grasps the arm reaches, by the same rule (commit 4fc87f4): seed 16 87 -> 37 s and
+      two_fridge_in_real 496 -> 447 s in all, but its median 3.05 -> 3.83 s (2.5 x the generated fridges'),
+      and one_fridge_table_in_real 30 -> 66 s in all (seed 8 1.8 -> 40 s); the generated tasks the same;
+    - that, and sampling on for a usable grasp before falling back to an unusable one: fewer skeletons
+      refined, but the generated tasks' medians up by a quarter or more (one_fridge_table_in 0.76 -> 1.17 s,
+      two_fridge_in 1.51 -> 1.91 s)."""
     later = []
     for grasp in grasps:
         if usable(grasp):
