@@ -20,9 +20,14 @@ case "${1:-}" in
   --relabel) RELABEL=1 ;;
   *) echo "usage: bash training/datasets.sh [--relabel]" >&2; exit 2 ;;
 esac
+# A set that was labelled in recorded scenes (its dataset.json names their digest, `scenes`: a relabelling that
+# replaced its original) is resumed in its own scenes, which is the identity it was made with.
+own_scenes() { [ -f "$1/dataset.json" ] && grep -q '"scenes"' "$1/dataset.json"; }
 gen() {
   if [ "$RELABEL" = 1 ]; then
     "$PIGI" generate "$1" -n "$2" --seed "$3" --scenes "$4" --out "$4_relabel" "${OPTS[@]}"
+  elif own_scenes "$4"; then
+    "$PIGI" generate "$1" -n "$2" --seed "$3" --scenes "$4" --out "$4" "${OPTS[@]}"
   else
     "$PIGI" generate "$1" -n "$2" --seed "$3" --out "$4" "${OPTS[@]}"
   fi
