@@ -19,6 +19,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+from collections import Counter
 from pathlib import Path
 
 from pigi_sapien.config.task import TaskConfig
@@ -100,6 +101,8 @@ def main() -> None:
     for change in diff.changes:
         with_older = older[change.seed].labels[change.index - 1].label
         (body if with_older == change.old else other).append(change)
+    # The 0 of each change: a sample budget that ran out ('budget') or a failure no draw avoids ('refuted').
+    zeros = Counter((old if c.old == 0 else new).read(c.seed).labels[c.index - 1].certainty for c in diff.changes)
     also = label_diff((new.read(s) for s in seeds), older.values())
     changed = {(c.seed, c.index) for c in diff.changes}
     noise = [c for c in also.changes if (c.seed, c.index) not in changed]
@@ -112,6 +115,7 @@ def main() -> None:
         f"body), {len(other)} stay (other causes); in the {len(seeds)} problems relabelled, that SRDF also "
         f"changes {len(noise)} of the {also.skeletons - len(changed)} labels the relabelling kept"
     )
+    print("the 0 of each change: " + ", ".join(f"{n} {certainty}" for certainty, n in zeros.most_common()))
 
 
 if __name__ == "__main__":
