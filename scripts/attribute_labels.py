@@ -78,7 +78,9 @@ def main() -> None:
         old, new = open_dataset(args.old), open_dataset(args.new)
         if old.identity["task"] != new.identity["task"]:
             raise PigiError(f"{args.old} and {args.new} are datasets of different tasks")
-        diff = label_diff((old.read(s) for s in old.seeds()), (new.read(s) for s in new.seeds()))
+        before = {r.seed: r for r in old.records()}  # read once: the comparisons below all use them
+        after = {r.seed: r for r in new.records()}
+        diff = label_diff(before.values(), after.values())
         seeds = sorted({c.seed for c in diff.changes})
         print(diff.summary())
         if not seeds:
@@ -90,7 +92,7 @@ def main() -> None:
             recorded = new.identity
             config = TaskConfig.model_validate(recorded["task"])
             settings = LabelSettings(**recorded["settings"])
-            scenes = {seed: new.read(seed).spec_json for seed in seeds}
+            scenes = {seed: after[seed].spec_json for seed in seeds}
             with create_or_resume(str(tmp / "older"), identity(config, seeds[0], settings, scenes)) as folder:
                 generate(folder, config, seeds, settings, args.workers, progress=True, scenes=scenes)
                 older = {seed: folder.read(seed) for seed in seeds}
@@ -102,8 +104,8 @@ def main() -> None:
         with_older = older[change.seed].labels[change.index - 1].label
         (body if with_older == change.old else other).append(change)
     # The 0 of each change: a sample budget that ran out ('budget') or a failure no draw avoids ('refuted').
-    zeros = Counter((old if c.old == 0 else new).read(c.seed).labels[c.index - 1].certainty for c in diff.changes)
-    also = label_diff((new.read(s) for s in seeds), older.values())
+    zeros = Counter((before if c.old == 0 else after)[c.seed].labels[c.index - 1].certainty for c in diff.changes)
+    also = label_diff((after[s] for s in seeds), older.values())
     changed = {(c.seed, c.index) for c in diff.changes}
     noise = [c for c in also.changes if (c.seed, c.index) not in changed]
     if args.list:
