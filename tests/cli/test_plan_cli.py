@@ -74,23 +74,28 @@ def test_bad_plan_arguments_exit_2(tmp_path: Path, args: list[str], message: str
     assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr
 
 
+TIMEOUT = 0.02  # seconds: far below any machine's binding time, so the deadline always falls inside it
+
+
 def test_timeout_is_honoured(tmp_path: Path) -> None:
-    """Binding a two_fridge_in plan takes seconds; with --timeout 0.3 the run stops at it: no refinement starts
+    """Binding a two_fridge_in plan takes a quarter of a second or more (0.24 s on the fastest machine seen); with
+    --timeout 0.02 the run stops at it: no refinement starts
     after the deadline (measured from the run's own split, so it holds on a loaded machine), and the one that
     runs across it stops there, not at --skeleton-seconds (40 s). The margin for that stop is 10 s: a machine
     many times slower than this one still passes, a refinement that ignored the deadline does not."""
     out = tmp_path / "short"
-    result = _pigi("plan", "tasks/two_fridge_in.yaml", "--seed", "0", "--timeout", "0.3", "--no-gif", "--out", str(out))
+    args = ["tasks/two_fridge_in.yaml", "--seed", "0", "--timeout", str(TIMEOUT), "--no-gif", "--out", str(out)]
+    result = _pigi("plan", *args)
     plan = json.loads((out / "plan.json").read_text())
     assert result.returncode == 1 and plan["status"] == "timeout"
     seconds = plan["seconds"]
     started_before_the_deadline = (
         seconds["search"] + seconds["scoring"] + sum(a["seconds"] for a in plan["attempts"][:-1])
     )
-    assert started_before_the_deadline < 0.3
+    assert started_before_the_deadline < TIMEOUT
     if plan["attempts"]:  # none when search and scoring alone took past the deadline (a loaded machine)
         assert "stopped at the planning timeout" in plan["attempts"][-1]["failure"]
-    assert seconds["total"] < 0.3 + 10
+    assert seconds["total"] < TIMEOUT + 10
 
 
 def test_pigi_plans_with_the_shipped_checkpoint(tmp_path: Path) -> None:
