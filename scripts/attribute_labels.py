@@ -22,11 +22,7 @@ import tempfile
 from collections import Counter
 from pathlib import Path
 
-from pigi_sapien.config.task import TaskConfig
-from pigi_sapien.data.compare import LabelChange, label_diff
-from pigi_sapien.data.generate import generate, identity
-from pigi_sapien.data.settings import LabelSettings
-from pigi_sapien.data.store import create_or_resume, open_dataset
+from pigi_sapien.data.compare import LabelChange, label_diff, open_pair, relabelled
 from pigi_sapien.errors import PigiError
 from pigi_sapien.paths import REPO_DIR, cache_dir
 from pigi_sapien.robot import fetch
@@ -75,9 +71,7 @@ def main() -> None:
     if args.workers < 1:
         parser.exit(2, "--workers must be at least 1\n")
     try:
-        old, new = open_dataset(args.old), open_dataset(args.new)
-        if old.identity["task"] != new.identity["task"]:
-            raise PigiError(f"{args.old} and {args.new} are datasets of different tasks")
+        old, new = open_pair(args.old, args.new)
         before = {r.seed: r for r in old.records()}  # read once: the comparisons below all use them
         after = {r.seed: r for r in new.records()}
         diff = label_diff(before.values(), after.values())
@@ -89,12 +83,8 @@ def main() -> None:
             tmp = Path(raw)
             srdf = _older_srdf(args.srdf_from, tmp)
             os.environ["PIGI_CACHE_DIR"] = str(_cache_with(srdf, tmp))  # the workers read it
-            recorded = new.identity
-            config = TaskConfig.model_validate(recorded["task"])
-            settings = LabelSettings(**recorded["settings"])
             scenes = {seed: after[seed].spec_json for seed in seeds}
-            with create_or_resume(str(tmp / "older"), identity(config, seeds[0], settings, scenes)) as folder:
-                generate(folder, config, seeds, settings, args.workers, progress=True, scenes=scenes)
+            with relabelled(new.identity, seeds, args.workers, scenes, progress=True) as folder:
                 older = {seed: folder.read(seed) for seed in seeds}
     except PigiError as exc:
         parser.exit(2, f"{exc}\n")

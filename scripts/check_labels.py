@@ -17,15 +17,11 @@ which. Exit 1 when any file differs.
 
 import argparse
 import sys
-import tempfile
 from pathlib import Path
 
-from pigi_sapien.config.task import TaskConfig
-from pigi_sapien.data.compare import label_diff
-from pigi_sapien.data.generate import generate, identity
+from pigi_sapien.data.compare import label_diff, relabelled
 from pigi_sapien.data.record import LABEL_FILES
-from pigi_sapien.data.settings import LabelSettings
-from pigi_sapien.data.store import DatasetFolder, create_or_resume, open_dataset, problem_name, read_text, stored_name
+from pigi_sapien.data.store import DatasetFolder, open_dataset, problem_name, read_text, stored_name
 
 
 def _label_texts(folder: DatasetFolder, seed: int) -> dict[str, str]:
@@ -49,15 +45,9 @@ def main() -> None:
     missing = sorted(set(args.seeds) - set(committed.seeds()))
     if missing:
         parser.exit(2, f"{args.dataset} has no problems {missing}\n")
-    config = TaskConfig.model_validate(recorded["task"])
-    settings = LabelSettings(**recorded["settings"])
     scenes = {seed: committed.read(seed).spec_json for seed in args.seeds} if args.recorded else None
     differ = 0
-    with (
-        tempfile.TemporaryDirectory() as tmp,
-        create_or_resume(str(Path(tmp) / "ds"), identity(config, min(args.seeds), settings, scenes)) as folder,
-    ):
-        generate(folder, config, sorted(args.seeds), settings, args.workers, progress=False, scenes=scenes)
+    with relabelled(recorded, args.seeds, args.workers, scenes) as folder:
         for seed in sorted(args.seeds):
             mine, theirs = _label_texts(folder, seed), _label_texts(committed, seed)
             changed = [name for name in LABEL_FILES if mine.get(name) != theirs.get(name)]

@@ -135,12 +135,9 @@ def _stats(args: argparse.Namespace) -> int:
 
 
 def _diff(args: argparse.Namespace) -> int:
-    from pigi_sapien.data.compare import label_diff
-    from pigi_sapien.data.store import open_dataset
+    from pigi_sapien.data.compare import label_diff, open_pair
 
-    old, new = open_dataset(args.dir), open_dataset(args.new)  # both checked before either is read
-    if old.identity["task"] != new.identity["task"]:
-        raise PigiError(f"{args.dir} and {args.new} label different tasks: nothing to compare")
+    old, new = open_pair(args.dir, args.new)
     diff = label_diff(old.records(), new.records())
     if args.json:
         print(json.dumps(diff.to_json(), indent=1))

@@ -141,9 +141,9 @@ def build_parser() -> OneLineParser:
     a = actions.add_parser("verify", help="check every file against the manifest (exit 1 names the first bad one)")
     a.add_argument("dir")
     a = actions.add_parser("stats", help="label balance, certainty, plan lengths, time per part")
-    a.add_argument("dir")
+    a.add_argument("dir", help="a dataset folder")
     a.add_argument("more", nargs="*", help="more datasets: one Markdown row each")
-    a.add_argument("--json", action="store_true")
+    a.add_argument("--json", action="store_true", help="print the statistics as JSON (one dataset)")
     a.add_argument("--against", default=None, help="a refine-mode dataset of the same problems: label noise")
     a = actions.add_parser(
         "diff", help="the skeleton labels a relabelling changed: OLD and NEW hold the same problems' labels"
@@ -151,7 +151,7 @@ def build_parser() -> OneLineParser:
     a.add_argument("dir", help="the old labelling")
     a.add_argument("new", help="the new one, e.g. from `pigi generate ... --scenes OLD --out NEW`")
     a.add_argument("--list", action="store_true", help="every changed label with both reasons")
-    a.add_argument("--json", action="store_true")
+    a.add_argument("--json", action="store_true", help="print the counts and every change as JSON")
     a = actions.add_parser("show", help="one problem's skeletons with labels and reasons, and its picture")
     a.add_argument("dir")
     a.add_argument("problem", type=seed, help="the problem's seed")

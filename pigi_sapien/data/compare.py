@@ -1,16 +1,25 @@
 """Two labellings of the same problems side by side: which skeleton labels a relabelling changed, and how.
 
 A relabelling in the recorded scenes (`pigi generate --scenes OLD --out NEW`) keeps every scene and every
-skeleton, so what differs is the labels the code gives; `pigi dataset diff OLD NEW` prints it, and
-`scripts/check_labels.py` uses the same comparison for the problems it relabels.
+skeleton, so what differs is the labels the code gives; `pigi dataset diff OLD NEW` prints it.
+`scripts/check_labels.py` and `scripts/attribute_labels.py` label some problems once more (`relabelled`) and use
+the same comparison.
 """
 
+import tempfile
 from collections import Counter
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
+from pigi_sapien.config.task import TaskConfig
+from pigi_sapien.data.generate import generate, identity
 from pigi_sapien.data.record import ProblemRecord
+from pigi_sapien.data.settings import LabelSettings
+from pigi_sapien.data.store import DatasetFolder, create_or_resume, open_dataset
+from pigi_sapien.errors import PigiError
 
 
 @dataclass(frozen=True)
@@ -129,3 +138,33 @@ def label_diff(old: Iterable[ProblemRecord], new: Iterable[ProblemRecord]) -> La
         changes=tuple(changes),
         first_feasible_changed=tuple(first_changed),
     )
+
+
+def open_pair(old: str | Path, new: str | Path) -> tuple[DatasetFolder, DatasetFolder]:
+    """Two labellings to compare, both checked before either is read: they must label the same task."""
+    first, second = open_dataset(old), open_dataset(new)
+    if first.identity["task"] != second.identity["task"]:
+        raise PigiError(f"{old} and {new} label different tasks: nothing to compare")
+    return first, second
+
+
+@contextmanager
+def relabelled(
+    recorded: dict[str, Any],
+    seeds: list[int],
+    workers: int = 1,
+    scenes: dict[int, str] | None = None,
+    progress: bool = False,
+) -> Iterator[DatasetFolder]:
+    """`seeds` labelled once more with the task and settings of a dataset's identity (`recorded`, its
+    `dataset.json`), in `scenes` (seed -> a recorded `spec.json`) or in scenes sampled again from the seeds,
+    into a temporary dataset that is removed when the block ends."""
+    config = TaskConfig.model_validate(recorded["task"])
+    settings = LabelSettings(**recorded["settings"])
+    order = sorted(seeds)
+    with (
+        tempfile.TemporaryDirectory() as tmp,
+        create_or_resume(str(Path(tmp) / "relabelled"), identity(config, order[0], settings, scenes)) as folder,
+    ):
+        generate(folder, config, order, settings, workers, progress=progress, scenes=scenes)
+        yield folder

@@ -7,10 +7,12 @@ from pathlib import Path
 import pytest
 
 from pigi_sapien.cli.main import main
-from pigi_sapien.data.compare import label_diff
+from pigi_sapien.data.compare import label_diff, open_pair, relabelled
 from pigi_sapien.data.record import ProblemRecord, SkeletonLabel
-from pigi_sapien.data.store import create_or_resume
+from pigi_sapien.data.store import create_or_resume, open_dataset
 from pigi_sapien.domain.terms import Action, Skeleton
+from pigi_sapien.errors import PigiError
+from pigi_sapien.paths import REPO_DIR
 
 IDENTITY = {"format": 1, "task": {"task": "t"}, "first_seed": 0, "settings": {"skeletons": 3}}
 
@@ -77,3 +79,21 @@ def test_dataset_diff_refuses_two_tasks(tmp_path: Path, capsys: pytest.CaptureFi
     other = _folder(tmp_path / "other", [_record(0, [1])], task="u")
     assert main(["dataset", "diff", str(old), str(other)]) == 2
     assert "label different tasks" in capsys.readouterr().err
+
+
+def test_dataset_diff_refuses_two_tasks_before_reading(tmp_path: Path) -> None:
+    old = _folder(tmp_path / "old", [_record(0, [1])])
+    other = _folder(tmp_path / "other", [_record(0, [1])], task="u")
+    with pytest.raises(PigiError, match="label different tasks"):
+        open_pair(old, other)
+    assert [f.root for f in open_pair(old, old)] == [old, old]
+
+
+def test_a_committed_problem_relabelled_in_its_scene_keeps_its_labels() -> None:
+    committed = open_dataset(REPO_DIR / "datasets" / "two_fridge_pick" / "train")
+    record = committed.read(0)
+    with relabelled(committed.identity, [0], scenes={0: record.spec_json}) as folder:
+        again, where = folder.read(0), folder.root
+        assert label_diff([record], [again]).changes == ()
+        assert again.spec_json == record.spec_json
+    assert not where.exists()  # the temporary dataset goes with the block
