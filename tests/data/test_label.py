@@ -86,12 +86,6 @@ def test_a_recorded_scene_rebuilt_gives_the_same_labels(pick_task: TaskConfig, r
     assert record.plan["skeleton"] == rebuilt.plan["skeleton"]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the committed datasets were labelled with the robot's SRDF before issue 32, which left the upper arm "
-    "free to pass through the head; here one skeleton of six now draws 8 samples instead of 7 (same label). "
-    "Relabelled with the current SRDF, this passes again: then remove this mark.",
-)
 def test_committed_labels_are_those_of_their_recorded_scene_here() -> None:
     """A committed problem labelled on another machine: settling its seed again here gives other poses (PhysX's
     last bits differ between CPUs), but refining its recorded scene gives its committed labels."""
