@@ -20,7 +20,8 @@ from tests.cli.test_bad_input import _assert_one_clean_line, _snapshot
 REPO = Path(__file__).resolve().parents[2]
 COMMITTED = REPO / "datasets" / "two_fridge_pick" / "test"
 TASK = str(REPO / "tasks" / "two_fridge_pick.yaml")
-RESUME = ["generate", TASK, "-n", "50", "--seed", "100000"]  # the committed set's own command (its identity)
+# The committed set's own command (its identity): labelled in its recorded scenes (issue 32's relabelling).
+RESUME = ["generate", TASK, "-n", "50", "--seed", "100000", "--scenes", str(COMMITTED)]
 SMALL_MODEL = [
     x
     for s in ("model.objects=name", "model.text=onehot", "model.width=16", "model.feedforward=32", "training.epochs=1")
