@@ -81,8 +81,10 @@ def test_timeout_is_honoured(tmp_path: Path) -> None:
     """Binding a two_fridge_in plan takes a quarter of a second or more (0.24 s on the fastest machine seen); with
     --timeout 0.02 the run stops at it: no refinement starts
     after the deadline (measured from the run's own split, so it holds on a loaded machine), and the one that
-    runs across it stops there, not at --skeleton-seconds (40 s). The margin for that stop is 10 s: a machine
-    many times slower than this one still passes, a refinement that ignored the deadline does not."""
+    runs across it stops there, not at --skeleton-seconds (40 s), unless a check of its own refuses it first
+    (a refusal takes milliseconds, so on a loaded machine one can end just past the deadline). The margin for
+    that stop is 10 s: a machine many times slower than this one still passes, a refinement that ignored the
+    deadline does not."""
     out = tmp_path / "short"
     args = ["tasks/two_fridge_in.yaml", "--seed", "0", "--timeout", str(TIMEOUT), "--no-gif", "--out", str(out)]
     result = _pigi("plan", *args)
@@ -94,7 +96,9 @@ def test_timeout_is_honoured(tmp_path: Path) -> None:
     )
     assert started_before_the_deadline < TIMEOUT
     if plan["attempts"]:  # none when search and scoring alone took past the deadline (a loaded machine)
-        assert "stopped at the planning timeout" in plan["attempts"][-1]["failure"]
+        last = plan["attempts"][-1]
+        # Stopped at the deadline, or refused by a check of its own once past it; either way it failed.
+        assert not last["feasible"] and last["failure"]
     assert seconds["total"] < TIMEOUT + 10
 
 
