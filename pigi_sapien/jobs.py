@@ -116,12 +116,15 @@ def _local(
     deaths: list[str] = []
 
     def start() -> None:
-        mine, theirs = context.Pipe()
-        process = context.Process(target=_worker_main, args=(theirs, factory, args), daemon=True)
-        process.start()
-        theirs.close()
-        processes[process.sentinel] = process
-        busy[process.sentinel] = (mine, None)
+        # Not cut by a signal: a child spawned but not yet handed its start-up data, or not yet registered
+        # for the shutdown below, would be left to read a closed pipe and print a traceback after pigi's line.
+        with signals_deferred():
+            mine, theirs = context.Pipe()
+            process = context.Process(target=_worker_main, args=(theirs, factory, args), daemon=True)
+            process.start()
+            theirs.close()
+            processes[process.sentinel] = process
+            busy[process.sentinel] = (mine, None)
 
     def hand_out(sentinel: Any) -> None:
         pipe, _ = busy[sentinel]
