@@ -40,10 +40,11 @@ def main() -> None:
         parser.exit(2, f"{exc}\n")
     config = TaskConfig.model_validate(folder.identity["task"])
     settings = LabelSettings(**folder.identity["settings"])
+    records = {record.seed: record for record in folder.records()}  # read once: sampled and re-refined below
     pool = [
         (seed, i)
-        for seed in folder.seeds()
-        for i, label in enumerate(folder.read(seed).labels)
+        for seed, record in records.items()
+        for i, label in enumerate(record.labels)
         if label.certainty == "refuted" and not (args.no_doors and "door" in label.reason.split(":")[-1])
     ]
     random.Random(args.seed).shuffle(pool)
@@ -53,7 +54,7 @@ def main() -> None:
     budget = dataclasses.replace(settings.budget, backjump=False)
     bound = 0
     for seed in sorted(chosen):
-        record = folder.read(seed)
+        record = records[seed]
         session = ProblemSession.rebuild(config, seed, SceneSpec.from_json(record.spec_json))
         skeletons = first_skeletons(session.problem, settings)
         initial = session.ctx.snapshot()

@@ -81,7 +81,7 @@ def test_dataset_diff_refuses_two_tasks(tmp_path: Path, capsys: pytest.CaptureFi
     assert "label different tasks" in capsys.readouterr().err
 
 
-def test_dataset_diff_refuses_two_tasks_before_reading(tmp_path: Path) -> None:
+def test_open_pair_refuses_two_tasks_and_opens_one_task(tmp_path: Path) -> None:
     old = _folder(tmp_path / "old", [_record(0, [1])])
     other = _folder(tmp_path / "other", [_record(0, [1])], task="u")
     with pytest.raises(PigiError, match="label different tasks"):
